@@ -63,7 +63,8 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
   PetscSFNode    *remote;
 
   SpallHash  interior = {0};
-  PetscInt64 W;
+  PetscInt64 W, lastcc[3] = {0, 0, 0};
+  PetscInt   lastst = -1;
 
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(SPALL_GhostBuild, 0, 0, 0, 0));
@@ -98,6 +99,7 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
       PetscInt   code = 0, t = cmb;
       PetscReal  y[3]   = {0, 0, 0};
       PetscInt64 clo[3] = {0, 0, 0}, chi[3] = {0, 0, 0}, c[3];
+      PetscBool  done = PETSC_FALSE;
       for (PetscInt d = 0; d < dim; d++) {
         code |= opt[d][t % nopt[d]] << (3 * d);
         t /= nopt[d];
@@ -106,8 +108,11 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
         PetscInt64 cc[3] = {0, 0, 0}, key;
         PetscInt   st;
         for (PetscInt d = 0; d < dim; d++) cc[d] = (PetscInt64)PetscFloorReal((x[i * dim + d] - dc->origin[d]) / dc->edge[d]);
-        PetscCall(SpallDecompCellKeyOf(cc, &key)); /* exact key: the cache must not alias cells */
-        st = SpallHashFind(&interior, key);
+        if (lastst > 0 && cc[0] == lastcc[0] && cc[1] == lastcc[1] && cc[2] == lastcc[2]) st = lastst; /* the cell of the previous particle */
+        else {
+          PetscCall(SpallDecompCellKeyOf(cc, &key)); /* exact key: the cache must not alias cells */
+          st = SpallHashFind(&interior, key);
+        }
         if (st < 0) {
           PetscInt64 b[3] = {0, 0, 0}, cn[3];
           PetscBool  in   = PETSC_TRUE;
@@ -127,6 +132,8 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
           }
           PetscCall(SpallHashInsert(&interior, key, st));
         }
+        lastst = st;
+        for (PetscInt d = 0; d < 3; d++) lastcc[d] = cc[d];
         if (st == 1) continue;
       }
       SpallImagePosition(sim, code, x + i * dim, y);
@@ -138,19 +145,22 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
           chi[d] = PetscMin(chi[d], dc->nper[d] - 1);
         }
       }
-      for (c[2] = clo[2]; c[2] <= chi[2]; c[2]++)
-        for (c[1] = clo[1]; c[1] <= chi[1]; c[1]++)
-          for (c[0] = clo[0]; c[0] <= chi[0]; c[0]++) {
+      /* the cells within reach of the image: the distance to the box of a cell against the largest radius first
+         (no look-up), then against the cell's own; on one rank every cell is ours, so the first hit settles it */
+      for (c[2] = clo[2]; c[2] <= chi[2] && !done; c[2]++)
+        for (c[1] = clo[1]; c[1] <= chi[1] && !done; c[1]++)
+          for (c[0] = clo[0]; c[0] <= chi[0] && !done; c[0]++) {
             PetscInt  k;
             PetscReal d2 = 0, lim;
-            PetscCall(SpallDecompCellIndex(sim, c, &k));
-            if (k < 0 || dc->count[k] == 0) continue;
-            if (dc->owner[k] == sim->rank && code == SPALL_IMG_NONE) continue;
             for (PetscInt d = 0; d < dim; d++) {
               const PetscReal a = dc->origin[d] + c[d] * dc->edge[d], b = a + dc->edge[d];
               if (y[d] < a) d2 += SpallSqr(a - y[d]);
               else if (y[d] > b) d2 += SpallSqr(y[d] - b);
             }
+            if (d2 >= reach * reach) continue; /* reach = (R_i + the largest R)/2 >= lim below */
+            PetscCall(SpallDecompCellIndex(sim, c, &k));
+            if (k < 0 || dc->count[k] == 0) continue;
+            if (dc->owner[k] == sim->rank && code == SPALL_IMG_NONE) continue;
             lim = 0.5 * (Ri + dc->rmax[k]);
             if (d2 >= lim * lim) continue;
             {
@@ -167,6 +177,7 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
             send[nsend].image = code;
             send[nsend].rank  = dc->owner[k];
             nsend++;
+            if (sim->size == 1) done = PETSC_TRUE;
           }
     }
   }
