@@ -9,8 +9,12 @@
    orders of magnitude cost nothing extra and no array spans the bounding box of the debris. The owned particles
    are kept in the row-major order of the cells of level 0 (SpallNeighboursOrderKeys, applied at migration), so a
    row of the list is written once, in place, in the order of the particles.
+   Up to SPALL_NB_GROUP consecutive owned particles of one row and level, close in x, scan together: the rows within
+   reach of their bounding box once, each slot of a row's x window tested against every member with the same exact
+   expression as alone, so the lists are those of a scan per particle at a fraction of the walking of the rows.
    Each row is sorted by (global id, image code) so that every sum over neighbours is taken in an order that
-   does not depend on the partition: results are bitwise identical on any number of ranks. */
+   does not depend on the partition: results are bitwise identical on any number of ranks. The scan lists the
+   neighbours by their rank in that order (one radix sort of the keys per build), so a row sorts plain integers. */
 #include <spall/private/simimpl.h>
 #include <math.h>
 
@@ -192,6 +196,82 @@ static void SpallSortPairs_Private(PetscInt n, unsigned long long a[], PetscInt 
   }
 }
 
+/* sort a[0..n) ascending: insertion sort (a list comes out of the scan nearly ordered), falling back to a heap
+   sort when it is far from ordered */
+static void SpallSortInt_Private(PetscInt n, PetscInt a[])
+{
+  PetscInt64 moves = 0;
+  for (PetscInt i = 1; i < n; i++) {
+    const PetscInt ka = a[i];
+    PetscInt       j  = i - 1;
+    while (j >= 0 && a[j] > ka) {
+      a[j + 1] = a[j];
+      j--;
+    }
+    a[j + 1] = ka;
+    moves += i - 1 - j;
+    if (moves > 16 * (PetscInt64)n + 64) break;
+  }
+  if (moves <= 16 * (PetscInt64)n + 64) return;
+  for (PetscInt start = n / 2 - 1, end = n;;) { /* heap sort */
+    PetscInt root;
+    if (start >= 0) root = start--;
+    else {
+      PetscInt t;
+      if (--end <= 0) break;
+      t      = a[0];
+      a[0]   = a[end];
+      a[end] = t;
+      root   = 0;
+    }
+    for (PetscInt child; (child = 2 * root + 1) < end; root = child) {
+      PetscInt t;
+      if (child + 1 < end && a[child + 1] > a[child]) child++;
+      if (a[root] >= a[child]) break;
+      t        = a[root];
+      a[root]  = a[child];
+      a[child] = t;
+    }
+  }
+}
+
+/* rank[i] = the position of key[i] in ascending order of the (distinct) keys of [0, n), byrank its inverse: LSD radix
+   sort by 11-bit digits over the bits that the largest key uses */
+static PetscErrorCode SpallRankKeys_Private(PetscInt n, const unsigned long long key[], PetscInt rank[], PetscInt byrank[])
+{
+  unsigned long long kmax = 0;
+  PetscInt          *tmp, *cnt, *src, *dst;
+  int                bits = 0;
+
+  PetscFunctionBegin;
+  PetscCall(PetscMalloc2(n + 1, &tmp, 2049, &cnt));
+  for (PetscInt i = 0; i < n; i++) {
+    kmax      = PetscMax(kmax, key[i]);
+    byrank[i] = i;
+  }
+  while (bits < 64 && (kmax >> bits)) bits += 11;
+  src = byrank;
+  dst = tmp;
+  for (int sh = 0; sh < bits; sh += 11) {
+    PetscCall(PetscArrayzero(cnt, 2049));
+    for (PetscInt i = 0; i < n; i++) cnt[((key[i] >> sh) & 2047) + 1]++;
+    for (PetscInt d = 0; d < 2048; d++) cnt[d + 1] += cnt[d];
+    for (PetscInt i = 0; i < n; i++) {
+      const PetscInt j                  = src[i];
+      dst[cnt[(key[j] >> sh) & 2047]++] = j;
+    }
+    {
+      PetscInt *t = src;
+      src         = dst;
+      dst         = t;
+    }
+  }
+  if (src != byrank) PetscCall(PetscArraycpy(byrank, src, n));
+  for (PetscInt r = 0; r < n; r++) rank[byrank[r]] = r;
+  PetscCall(PetscFree2(tmp, cnt));
+  PetscFunctionReturn(0);
+}
+
 /* monotone map of a double to an unsigned integer (for sorting by x) */
 static inline unsigned long long SpallRealOrderKey(PetscReal x)
 {
@@ -210,49 +290,82 @@ typedef struct {
 
 typedef struct {
   const PetscReal *slot;   /* per slot (row order): x[dim], R */
-  const PetscInt  *sidx;   /* particle of each slot */
+  const PetscInt  *srank;  /* rank (in (global id, image) order) of the particle of each slot */
   const PetscInt  *rstart; /* slots of row r: [rstart[r], rstart[r + 1]) */
   SpallNHash      *H;
   SpallRowCache   *cache;
   const PetscReal *rmaxL;
   PetscInt         Lmin, Lmax;
   PetscReal        c0;
+  PetscInt        *rrow, *rhint, rcap; /* rows of one level's scan: row, cache entry, then reach^2 - d^2 and its root */
+  PetscReal       *rrem;
+  PetscInt        *buf, bcap; /* the lists of the members of a group, SPALL_NB_GROUP x bcap */
 } SpallNbrGrid;
 
-/* Listed neighbours b of owned particle a (r_ab < (R_a + R_b)/2) appended to list[*nnz...] in the order of the
-   scan; DIM is a constant at every call so that the loops over components unroll. The bounds of the scan carry a
-   relative margin of 1e-10 so that rounding never drops a pair; the exact test decides. */
-static inline PetscErrorCode SpallNbrScan_Private(const PetscInt DIM, SpallNbrGrid *G, PetscInt a, const PetscReal xa[], PetscReal Ra, PetscInt **list, PetscInt *cap, PetscInt64 *nnz)
+#define SPALL_NB_GROUP 4 /* owned particles scanned together (consecutive, one row of their level, close in x); the dispatch in SpallNeighboursBuild has a case per size */
+
+/* Listed neighbours b (by rank) of the GM owned particles of a group (m < GM: position xg[m], radius Rg[m], rank
+   rg[m]; r_ab < (R_a + R_b)/2), appended to buf[m * bcap + cnt[m] ...] in the order of the scan. The group scans the
+   rows within reach of its bounding box [bmin, bmax] once and tests every slot of the x window against each of its
+   members; DIM and GM are constants at every call so that the loops unroll. The bounds of the scan carry a relative
+   margin of 1e-10 so that rounding never drops a pair; the exact test, the same expression for every pair, decides,
+   so the lists are those of a scan per particle. Per level, a first pass collects the rows within reach (their
+   look-ups and reach^2 - d^2 across them), a second takes the square roots, a third walks the x windows. */
+#if defined(__GNUC__)
+#define SPALL_NB_INLINE static inline __attribute__((always_inline)) /* one copy per (DIM, GM): the loops unroll */
+#else
+#define SPALL_NB_INLINE static inline
+#endif
+SPALL_NB_INLINE PetscErrorCode SpallNbrScanGroup_Private(const PetscInt DIM, const PetscInt GM, SpallNbrGrid *G, const PetscReal xg[][3], const PetscReal Rg[], const PetscInt rg[], const PetscReal bmin[], const PetscReal bmax[], PetscInt cnt[])
 {
-  const PetscReal *slot = G->slot;
-  const PetscInt  *sidx = G->sidx, *rstart = G->rstart;
-  PetscInt        *L_ = *list;
-  PetscInt64       k  = *nnz;
+  const PetscReal *slot  = G->slot;
+  const PetscInt  *srank = G->srank, *rstart = G->rstart;
+  PetscReal        Rmax = Rg[0];
 
   PetscFunctionBegin;
+  for (PetscInt m = 1; m < GM; m++) Rmax = PetscMax(Rmax, Rg[m]);
   for (PetscInt L = G->Lmin; L <= G->Lmax; L++) {
     const PetscReal rmax = G->rmaxL[L - G->Lmin];
-    PetscReal       cl, s, reach;
-    PetscInt64      lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, base[3] = {0, 0, 0}, c[3];
+    PetscReal       cl, s, reach, reach2;
+    PetscInt64      lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0}, blo[3] = {0, 0, 0}, bhi[3] = {0, 0, 0}, c[3];
+    PetscInt        nr = 0, need;
     if (rmax == 0) continue;
-    cl    = ldexp(G->c0, (int)L);
-    s     = cl / SPALL_NB_BANDS;
-    reach = 0.5 * (Ra + rmax) * (1.0 + 1e-10);
+    cl     = ldexp(G->c0, (int)L);
+    s      = cl / SPALL_NB_BANDS;
+    reach  = 0.5 * (Rmax + rmax) * (1.0 + 1e-10);
+    reach2 = reach * reach;
     for (PetscInt d = 1; d < DIM; d++) {
-      lo[d]   = (PetscInt64)PetscFloorReal((xa[d] - reach) / s);
-      hi[d]   = (PetscInt64)PetscFloorReal((xa[d] + reach) / s);
-      base[d] = (PetscInt64)PetscFloorReal(xa[d] / s);
+      lo[d]  = (PetscInt64)PetscFloorReal((bmin[d] - reach) / s);
+      hi[d]  = (PetscInt64)PetscFloorReal((bmax[d] + reach) / s);
+      blo[d] = (PetscInt64)PetscFloorReal(bmin[d] / s);
+      bhi[d] = (PetscInt64)PetscFloorReal(bmax[d] / s);
     }
-    for (c[2] = lo[2]; c[2] <= hi[2]; c[2]++)
+    {
+      const PetscInt64 cells = (hi[1] - lo[1] + 1) * (hi[2] - lo[2] + 1);
+      PetscCheck(cells < PETSC_MAX_INT / 2, PETSC_COMM_SELF, PETSC_ERR_SUP, "Neighbour search: %" PetscInt64_FMT " rows within reach of one particle (smoothing lengths too different)", cells);
+      need = (PetscInt)cells;
+    }
+    if (need > G->rcap) {
+      PetscCall(PetscFree3(G->rrow, G->rhint, G->rrem));
+      G->rcap = 2 * need;
+      PetscCall(PetscMalloc3(G->rcap, &G->rrow, G->rcap, &G->rhint, G->rcap, &G->rrem));
+    }
+    for (c[2] = lo[2]; c[2] <= hi[2]; c[2]++) {
+      PetscReal bz = 0;
+      if (DIM > 2) {
+        if (c[2] < blo[2]) bz = SpallSqr(bmin[2] - (PetscReal)(c[2] + 1) * s);
+        else if (c[2] > bhi[2]) bz = SpallSqr((PetscReal)c[2] * s - bmax[2]);
+        if (bz >= reach2) continue;
+      }
       for (c[1] = lo[1]; c[1] <= hi[1]; c[1]++) {
-        PetscReal      bd2 = 0, xr, xlo, xhi;
-        PetscInt       r, q, qb, qe;
+        PetscReal      by = 0, bd2;
         SpallRowCache *e;
-        for (PetscInt d = 1; d < DIM; d++) {
-          if (c[d] < base[d]) bd2 += SpallSqr(xa[d] - (PetscReal)(c[d] + 1) * s);
-          else if (c[d] > base[d]) bd2 += SpallSqr((PetscReal)c[d] * s - xa[d]);
+        if (DIM > 1) {
+          if (c[1] < blo[1]) by = SpallSqr(bmin[1] - (PetscReal)(c[1] + 1) * s);
+          else if (c[1] > bhi[1]) by = SpallSqr((PetscReal)c[1] * s - bmax[1]);
         }
-        if (bd2 >= reach * reach) continue;
+        bd2 = by + bz;
+        if (bd2 >= reach2) continue;
         { /* the row through the cache */
           const unsigned long long hk = ((unsigned long long)c[1] * 0x9E3779B97F4A7C15ULL) ^ ((unsigned long long)c[2] * 0xC2B2AE3D27D4EB4FULL) ^ ((unsigned long long)L * 0x165667B19E3779F9ULL);
           e                           = G->cache + ((hk >> 37) & (SPALL_ROWCACHE - 1));
@@ -265,42 +378,65 @@ static inline PetscErrorCode SpallNbrScan_Private(const PetscInt DIM, SpallNbrGr
             e->hint       = e->row >= 0 ? rstart[e->row] : 0;
           }
         }
-        r = e->row;
-        if (r < 0) continue;
-        xr  = PetscSqrtReal(reach * reach - bd2);
-        xlo = xa[0] - xr;
-        xhi = xa[0] + xr;
-        qb  = rstart[r];
-        qe  = rstart[r + 1];
-        q   = e->hint;
-        if (q > qb && slot[(q - 1) * (DIM + 1)] >= xlo) { /* moved back: binary search in [qb, q) */
-          PetscInt h = q;
-          q          = qb;
-          while (q < h) {
-            const PetscInt mid = q + (h - q) / 2;
-            if (slot[mid * (DIM + 1)] < xlo) q = mid + 1;
-            else h = mid;
-          }
-        } else
-          while (q < qe && slot[q * (DIM + 1)] < xlo) q++;
-        e->hint = q;
-        if (k + (qe - q) > *cap) {
-          PetscCheck(*cap < PETSC_MAX_INT / 2, PETSC_COMM_SELF, PETSC_ERR_SUP, "More than %d neighbour pairs on one rank: use more ranks", PETSC_MAX_INT / 2);
-          *cap = (PetscInt)PetscMin(1.25 * (*cap) + (qe - q) + 1024, (PetscReal)PETSC_MAX_INT);
-          PetscCall(PetscRealloc(sizeof(PetscInt) * (*cap), list));
-          L_ = *list;
+        if (e->row < 0) continue;
+        G->rrow[nr]  = e->row;
+        G->rhint[nr] = (PetscInt)(e - G->cache);
+        G->rrem[nr]  = reach2 - bd2;
+        nr++;
+      }
+    }
+    for (PetscInt j = 0; j < nr; j++) G->rrem[j] = PetscSqrtReal(G->rrem[j]);
+    for (PetscInt j = 0; j < nr; j++) {
+      const PetscInt  r = G->rrow[j], qb = rstart[r], qe = rstart[r + 1];
+      const PetscReal xlo = bmin[0] - G->rrem[j], xhi = bmax[0] + G->rrem[j];
+      SpallRowCache  *e = G->cache + G->rhint[j];
+      PetscInt        q = e->row == r ? e->hint : qb, q0; /* the entry may have been taken by another row of this pass */
+      if (q > qb && slot[(q - 1) * (DIM + 1)] >= xlo) {   /* moved back: binary search in [qb, q) */
+        PetscInt h = q;
+        q          = qb;
+        while (q < h) {
+          const PetscInt mid = q + (h - q) / 2;
+          if (slot[mid * (DIM + 1)] < xlo) q = mid + 1;
+          else h = mid;
         }
-        for (; q < qe && slot[q * (DIM + 1)] <= xhi; q++) { /* branch-free append: the slot is written, kept if listed */
-          const PetscReal *sb = slot + q * (DIM + 1), lim = 0.5 * (Ra + sb[DIM]);
-          const PetscInt   b  = sidx[q];
-          PetscReal        r2 = 0;
-          for (PetscInt d = 0; d < DIM; d++) r2 += SpallSqr(xa[d] - sb[d]);
-          L_[k] = b;
-          k += (r2 < lim * lim) & (b != a);
+      } else
+        while (q < qe && slot[q * (DIM + 1)] < xlo) q++;
+      if (e->row == r) e->hint = q;
+      q0 = q;
+      while (q < qe && slot[q * (DIM + 1)] <= xhi) q++;
+      if (q > q0) {
+        PetscInt cmax = cnt[0];
+        for (PetscInt m = 1; m < GM; m++) cmax = PetscMax(cmax, cnt[m]);
+        if (cmax + (q - q0) > G->bcap) { /* grow the members' buffers */
+          const PetscInt bcap = 2 * (cmax + (q - q0)) + 256;
+          PetscInt      *nbuf;
+          PetscCall(PetscMalloc1((size_t)SPALL_NB_GROUP * bcap, &nbuf));
+          for (PetscInt m = 0; m < SPALL_NB_GROUP; m++) PetscCall(PetscArraycpy(nbuf + m * bcap, G->buf + m * G->bcap, m < GM ? cnt[m] : 0));
+          PetscCall(PetscFree(G->buf));
+          G->buf  = nbuf;
+          G->bcap = bcap;
         }
       }
+      { /* branch-free append: the slot is written, kept if listed; the counts in registers */
+        PetscInt *restrict bp = G->buf;
+        const PetscInt bc     = G->bcap;
+        PetscInt       kk[SPALL_NB_GROUP];
+        for (PetscInt m = 0; m < GM; m++) kk[m] = cnt[m];
+        for (PetscInt t = q0; t < q; t++) {
+          const PetscReal *sb = slot + t * (DIM + 1);
+          const PetscInt   b  = srank[t];
+          for (PetscInt m = 0; m < GM; m++) {
+            const PetscReal lim = 0.5 * (Rg[m] + sb[DIM]);
+            PetscReal       r2  = 0;
+            for (PetscInt d = 0; d < DIM; d++) r2 += SpallSqr(xg[m][d] - sb[d]);
+            bp[m * bc + kk[m]] = b;
+            kk[m] += (r2 < lim * lim) & (b != rg[m]);
+          }
+        }
+        for (PetscInt m = 0; m < GM; m++) cnt[m] = kk[m];
+      }
+    }
   }
-  *nnz = k;
   PetscFunctionReturn(0);
 }
 
@@ -310,7 +446,7 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
   SpallNeighbours    *nb  = &sim->nb;
   const PetscInt      dim = sim->dim, n = P->n, nt = P->n + P->ng;
   PetscReal          *R, *rmaxL, c0, *slot;
-  PetscInt           *level, *rowof, *rstart, *sidx, *fill, nrow = 0, Lmin = PETSC_MAX_INT, Lmax = PETSC_MIN_INT, nL, maxrow = 0;
+  PetscInt           *level, *rowof, *rstart, *sidx, *fill, *rank, *byrank, *srank, nrow = 0, Lmin = PETSC_MAX_INT, Lmax = PETSC_MIN_INT, nL, maxrow = 0;
   unsigned long long *key;
   PetscInt64          nnz = 0;
   SpallNHash          H;
@@ -367,12 +503,15 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
     for (PetscInt d = 0; d < dim; d++) slot[q * (dim + 1) + d] = P->x[i * dim + d];
     slot[q * (dim + 1) + dim] = R[i];
   }
-  /* the order of a row: (global id, image code) */
+  /* the order of a row: (global id, image code), as the rank of each particle in that order */
   for (PetscInt i = 0; i < nt; i++) {
     const PetscInt img = i < n ? 0 : sim->ghosts.image[i - n];
     PetscCheck(P->id[i] >= 0 && P->id[i] < ((PetscInt64)1 << 54), PETSC_COMM_SELF, PETSC_ERR_SUP, "Particle id %" PetscInt64_FMT " out of range", P->id[i]);
     key[i] = ((unsigned long long)P->id[i] << 9) | (unsigned long long)img;
   }
+  PetscCall(PetscMalloc3(nt + 1, &rank, nt + 1, &byrank, nt + 1, &srank));
+  PetscCall(SpallRankKeys_Private(nt, key, rank, byrank));
+  for (PetscInt q = 0; q < nt; q++) srank[q] = rank[sidx[q]];
 
   /* Rows of the owned particles, in their (local) order, each complete from its own scan over all levels.
      Ghosts do not search. */
@@ -387,7 +526,7 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
   PetscCall(PetscMalloc1(SPALL_ROWCACHE, &cache));
   for (PetscInt i = 0; i < SPALL_ROWCACHE; i++) cache[i].row = -2;
   G.slot   = slot;
-  G.sidx   = sidx;
+  G.srank  = srank;
   G.rstart = rstart;
   G.H      = &H;
   G.cache  = cache;
@@ -395,34 +534,75 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
   G.Lmin   = Lmin;
   G.Lmax   = Lmax;
   G.c0     = c0;
-  {
-    unsigned long long *rk    = NULL;
-    PetscInt            rkcap = 0;
-    for (PetscInt a = 0; a < n; a++) {
-      const PetscInt64 row0 = nnz;
-      if (dim == 3) PetscCall(SpallNbrScan_Private(3, &G, a, P->x + 3 * a, R[a], &nb->list, &nb->cap, &nnz));
-      else if (dim == 2) PetscCall(SpallNbrScan_Private(2, &G, a, P->x + 2 * a, R[a], &nb->list, &nb->cap, &nnz));
-      else PetscCall(SpallNbrScan_Private(1, &G, a, P->x + a, R[a], &nb->list, &nb->cap, &nnz));
-      { /* the row in (id, image) order */
-        const PetscInt len = (PetscInt)(nnz - row0);
-        if (len > rkcap) {
-          PetscCall(PetscFree(rk));
-          rkcap = 2 * len + 64;
-          PetscCall(PetscMalloc1(rkcap, &rk));
-        }
-        for (PetscInt p = 0; p < len; p++) rk[p] = key[nb->list[row0 + p]];
-        SpallSortPairs_Private(len, rk, nb->list + row0);
-        maxrow = PetscMax(maxrow, len);
-      }
-      nb->offset[a + 1] = (PetscInt)nnz;
+  G.rcap   = 0;
+  G.rrow = G.rhint = NULL;
+  G.rrem           = NULL;
+  G.bcap           = 256;
+  PetscCall(PetscMalloc1(SPALL_NB_GROUP * G.bcap, &G.buf));
+  for (PetscInt a0 = 0; a0 < n;) {
+    PetscReal  xg[SPALL_NB_GROUP][3], Rg[SPALL_NB_GROUP], bmin[3] = {0, 0, 0}, bmax[3] = {0, 0, 0}, cl, s;
+    PetscInt   rg[SPALL_NB_GROUP], cnt[SPALL_NB_GROUP] = {0}, gm = 1;
+    PetscInt64 band[3] = {0, 0, 0};
+    /* the group: the next owned particles of a0's level and row, within 1.25 cells of it in x */
+    cl = ldexp(c0, (int)level[a0]);
+    s  = cl / SPALL_NB_BANDS;
+    for (PetscInt d = 0; d < dim; d++) {
+      bmin[d] = bmax[d] = P->x[a0 * dim + d];
+      if (d) band[d] = (PetscInt64)PetscFloorReal(P->x[a0 * dim + d] / s);
     }
-    PetscCall(PetscFree(rk));
+    for (; gm < SPALL_NB_GROUP && a0 + gm < n && level[a0 + gm] == level[a0]; gm++) {
+      const PetscReal *xb   = P->x + (a0 + gm) * dim;
+      PetscBool        same = (PetscBool)(PetscMax(bmax[0], xb[0]) - PetscMin(bmin[0], xb[0]) <= 1.25 * cl);
+      for (PetscInt d = 1; d < dim; d++) same = (PetscBool)(same && (PetscInt64)PetscFloorReal(xb[d] / s) == band[d]);
+      if (!same) break;
+      for (PetscInt d = 0; d < dim; d++) {
+        bmin[d] = PetscMin(bmin[d], xb[d]);
+        bmax[d] = PetscMax(bmax[d], xb[d]);
+      }
+    }
+    for (PetscInt m = 0; m < gm; m++) {
+      for (PetscInt d = 0; d < 3; d++) xg[m][d] = d < dim ? P->x[(a0 + m) * dim + d] : 0;
+      Rg[m] = R[a0 + m];
+      rg[m] = rank[a0 + m];
+    }
+#define SPALL_NB_SCAN(D, M) PetscCall(SpallNbrScanGroup_Private(D, M, &G, (const PetscReal(*)[3])xg, Rg, rg, bmin, bmax, cnt))
+#define SPALL_NB_SCAN_D(D)              \
+  do {                                  \
+    switch (gm) {                       \
+    case 4: SPALL_NB_SCAN(D, 4); break; \
+    case 3: SPALL_NB_SCAN(D, 3); break; \
+    case 2: SPALL_NB_SCAN(D, 2); break; \
+    default: SPALL_NB_SCAN(D, 1);       \
+    }                                   \
+  } while (0)
+    if (dim == 3) SPALL_NB_SCAN_D(3);
+    else if (dim == 2) SPALL_NB_SCAN_D(2);
+    else SPALL_NB_SCAN_D(1);
+#undef SPALL_NB_SCAN_D
+#undef SPALL_NB_SCAN
+    for (PetscInt m = 0; m < gm; m++) { /* each row in (id, image) order: sort the ranks, then back to particles */
+      PetscInt *row = G.buf + m * G.bcap, len = cnt[m];
+      if (nnz + len > nb->cap) {
+        PetscCheck(nb->cap < PETSC_MAX_INT / 2, PETSC_COMM_SELF, PETSC_ERR_SUP, "More than %d neighbour pairs on one rank: use more ranks", PETSC_MAX_INT / 2);
+        nb->cap = (PetscInt)PetscMin(1.25 * nb->cap + len + 1024, (PetscReal)PETSC_MAX_INT);
+        PetscCall(PetscRealloc(sizeof(PetscInt) * nb->cap, &nb->list));
+      }
+      SpallSortInt_Private(len, row);
+      for (PetscInt p = 0; p < len; p++) nb->list[nnz + p] = byrank[row[p]];
+      nnz += len;
+      maxrow                 = PetscMax(maxrow, len);
+      nb->offset[a0 + m + 1] = (PetscInt)nnz;
+    }
+    a0 += gm;
   }
+  PetscCall(PetscFree(G.buf));
+  PetscCall(PetscFree3(G.rrow, G.rhint, G.rrem));
   PetscCall(PetscFree(cache));
   PetscCall(PetscFree2(H.keys, H.vals));
   PetscCall(PetscFree2(rstart, fill));
   PetscCall(PetscFree2(sidx, slot));
   PetscCall(PetscFree(key));
+  PetscCall(PetscFree3(rank, byrank, srank));
   PetscCall(PetscFree(rmaxL));
   PetscCall(PetscFree3(R, level, rowof));
   if (nb->cap > 1.2 * nnz + 4096) { /* keep the list near its size */
