@@ -185,7 +185,7 @@ PetscErrorCode SpallGhostsBuild(SpallSim sim)
   PetscCall(DMSwarmRestoreField(sim->sw, "smoothing_length", NULL, NULL, (void **)&h));
   PetscCall(DMSwarmRestoreField(sim->sw, "position", NULL, NULL, (void **)&x));
   PetscCall(SpallHashDestroy(&interior));
-  if (nsend) qsort(send, nsend, sizeof(SpallGhostItem), SpallGhostItemCompare);
+  SpallSortNearlySorted(send, nsend, sizeof(SpallGhostItem), SpallGhostItemCompare); /* generated in index order */
 
   /* who receives what: counts, then (index, image) pairs */
   PetscCall(PetscCalloc4(sim->size, &scount, sim->size, &rcount, sim->size + 1, &sdispl, sim->size + 1, &rdispl));

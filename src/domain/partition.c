@@ -551,7 +551,7 @@ PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
     }
     PetscCall(DMSwarmRestoreField(sim->sw, DMSwarmField_pid, NULL, NULL, (void **)&pid));
     PetscCall(DMSwarmRestoreField(sim->sw, "material", NULL, NULL, (void **)&mat));
-    qsort(it, n, sizeof(SpallSortItem), SpallSortItemCompare);
+    SpallSortNearlySorted(it, n, sizeof(SpallSortItem), SpallSortItemCompare); /* in order but for the particles that moved */
     for (PetscInt k = 0; k < sim->nmat + 1; k++) sim->mat_start[k] = 0;
     for (PetscInt i = 0; i < n; i++) {
       perm[i] = it[i].idx;

@@ -17,6 +17,8 @@
 #include <spall/private/damageimpl.h>
 #include <petscdmswarm.h>
 #include <petscsf.h>
+#include <stdlib.h>
+#include <string.h>
 
 #define SPALL_MAX_FIELDS    48
 #define SPALL_MAX_MATERIALS 32
@@ -578,6 +580,30 @@ static inline unsigned long long SpallMix64(unsigned long long x)
 static inline PetscInt SpallHashSlot(PetscInt64 key, PetscInt cap)
 {
   return (PetscInt)(SpallMix64((unsigned long long)key) & (unsigned long long)(cap - 1));
+}
+/* Sort for arrays that are usually (nearly) in order already, as the particles and the ghost items between two
+   rebuilds: insertion sort while it moves at most 8 elements per element, else qsort. cmp must be a total order
+   (no two elements equal), so the result is the one qsort gives. */
+static inline void SpallSortNearlySorted(void *base, size_t n, size_t size, int (*cmp)(const void *, const void *))
+{
+  char  *a     = (char *)base, tmp[64];
+  size_t moves = 0, i;
+  if (n < 2) return;
+  if (size > sizeof(tmp)) {
+    qsort(base, n, size, cmp);
+    return;
+  }
+  for (i = 1; i < n; i++) {
+    size_t j = i;
+    while (j > 0 && cmp(a + (j - 1) * size, a + i * size) > 0) j--;
+    if (j == i) continue;
+    moves += i - j;
+    if (moves > 8 * n + 64) break;
+    memcpy(tmp, a + i * size, size);
+    memmove(a + (j + 1) * size, a + j * size, (i - j) * size);
+    memcpy(a + j * size, tmp, size);
+  }
+  if (i < n) qsort(base, n, size, cmp);
 }
 static inline PetscInt SpallHashFind(const SpallHash *h, PetscInt64 key)
 {
