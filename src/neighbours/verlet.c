@@ -462,9 +462,11 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
   }
   PetscCall(SpallNeighboursLevelSize_Private(sim, n ? n : nt, P->h, P->skin, &c0));
   for (PetscInt i = 0; i < nt; i++) {
-    level[i] = SpallNeighboursLevel(c0, R[i]);
-    Lmin     = PetscMin(Lmin, level[i]);
-    Lmax     = PetscMax(Lmax, level[i]);
+    /* the level of the previous particle when R falls in its range (c0 2^(L-1), c0 2^L], as usual */
+    if (i && level[i - 1] > -60 && level[i - 1] < 60 && ldexp(c0, (int)level[i - 1]) >= R[i] && ldexp(c0, (int)level[i - 1] - 1) < R[i]) level[i] = level[i - 1];
+    else level[i] = SpallNeighboursLevel(c0, R[i]);
+    Lmin = PetscMin(Lmin, level[i]);
+    Lmax = PetscMax(Lmax, level[i]);
   }
   if (!nt) Lmin = Lmax = 0;
   nL = Lmax - Lmin + 1;
@@ -478,12 +480,25 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
   H.n = 0;
   PetscCall(PetscMalloc2(H.cap, &H.keys, H.cap, &H.vals));
   for (PetscInt i = 0; i < H.cap; i++) H.vals[i] = -1;
-  for (PetscInt i = 0; i < nt; i++) {
-    SpallNKey       k = {{level[i], 0, 0, 0}};
-    const PetscReal s = ldexp(c0, (int)level[i]) / SPALL_NB_BANDS;
-    for (PetscInt d = 1; d < dim; d++) k.c[d] = (PetscInt64)PetscFloorReal(P->x[i * dim + d] / s);
-    rowof[i] = SpallNHashInsert(&H, &k, nrow);
-    if (rowof[i] == nrow) nrow++;
+  {
+    SpallNKey last    = {{PETSC_MIN_INT, 0, 0, 0}}; /* consecutive particles mostly share their row */
+    PetscInt  lastrow = -1, lastL = PETSC_MIN_INT;
+    PetscReal s = 0;
+    for (PetscInt i = 0; i < nt; i++) {
+      SpallNKey k = {{level[i], 0, 0, 0}};
+      if (level[i] != lastL) {
+        lastL = level[i];
+        s     = ldexp(c0, (int)level[i]) / SPALL_NB_BANDS;
+      }
+      for (PetscInt d = 1; d < dim; d++) k.c[d] = (PetscInt64)PetscFloorReal(P->x[i * dim + d] / s);
+      if (lastrow >= 0 && SpallNKeyEqual(&k, &last)) rowof[i] = lastrow;
+      else {
+        rowof[i] = SpallNHashInsert(&H, &k, nrow);
+        if (rowof[i] == nrow) nrow++;
+        last    = k;
+        lastrow = rowof[i];
+      }
+    }
   }
   /* counting sort by row (stable), then by x within the row */
   PetscCall(PetscMalloc1(nt + 1, &key));
