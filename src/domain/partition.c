@@ -1,5 +1,6 @@
 /* Domain decomposition: a background grid of cells (edge >= the largest search radius) is partitioned among
-   ranks with METIS_PartGraphKway on the graph of occupied cells, weighted by particle count. Every particle
+   ranks with METIS_PartGraphKway on the graph of occupied cells, weighted by the work of a cell (-partition_weight:
+   its interacting pairs in the last RHS, or its particles, or both as two constraints). Every particle
    lives on the rank that owns its cell (DMSwarmMigrate with DMSWARM_BASIC). The table of occupied cells
    (key, owner, count, largest search radius) is replicated on all ranks, sorted by key, and only grows
    between repartitions: cells entered by particles for the first time go to the rank that brings most
@@ -308,6 +309,65 @@ static PetscErrorCode SpallDecompCount_Private(SpallSim sim, PetscInt n, const P
   PetscFunctionReturn(0);
 }
 
+/* The array the RHS fills with the interacting pairs of each owned row (the work of the pair loops), in the swarm's
+   local order; NULL when the partition does not use it. Valid until the next migration reorders the particles. */
+PetscErrorCode SpallDecompWorkRows(SpallSim sim, PetscInt n, PetscInt **work)
+{
+  SpallDecomp *dc = &sim->decomp;
+
+  PetscFunctionBegin;
+  *work = NULL;
+  if (sim->size == 1 || dc->weight == SPALL_PARTITION_WEIGHT_PARTICLES) PetscFunctionReturn(0);
+  if (n + 1 > dc->work_cap) {
+    PetscCall(PetscFree(dc->work));
+    dc->work_cap = n + 1 + n / 8;
+    PetscCall(PetscMalloc1(dc->work_cap, &dc->work));
+  }
+  dc->nwork      = n;
+  dc->work_valid = PETSC_TRUE;
+  *work          = dc->work;
+  PetscFunctionReturn(0);
+}
+
+/* Work per cell summed over all ranks: interacting pairs of the last RHS + 1 per particle (a cell of isolated
+   debris is not free: its particles are still integrated, migrated and written), in the order of the cell table. */
+static PetscErrorCode SpallDecompCellWork_Private(SpallSim sim, PetscInt n, const PetscInt64 key[], PetscInt64 **cwork)
+{
+  SpallDecomp *dc = &sim->decomp;
+  PetscInt64  *loc;
+
+  PetscFunctionBegin;
+  PetscCheck(dc->nwork == n, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Pair counts of %" PetscInt_FMT " rows for %" PetscInt_FMT " particles", dc->nwork, n);
+  PetscCall(PetscCalloc1(dc->ncells + 1, &loc));
+  PetscCall(PetscMalloc1(dc->ncells + 1, cwork));
+  for (PetscInt i = 0; i < n; i++) {
+    PetscInt c = SpallHashFind(&dc->hash, key[i]);
+    PetscCheck(c >= 0, PETSC_COMM_SELF, PETSC_ERR_PLIB, "Particle in an unknown cell");
+    loc[c] += dc->work[i] + 1;
+  }
+  PetscCallMPI(MPI_Allreduce(loc, *cwork, (PetscMPIInt)dc->ncells, MPIU_INT64, MPI_SUM, sim->comm));
+  PetscCall(PetscFree(loc));
+  PetscFunctionReturn(0);
+}
+
+/* max/mean over the ranks of the work the current owners of the cells hold (the same on all ranks) */
+static PetscErrorCode SpallDecompWorkImbalance_Private(SpallSim sim, const PetscInt64 cwork[], PetscReal *imb)
+{
+  SpallDecomp *dc = &sim->decomp;
+  PetscInt64  *load, tot = 0, mx = 0;
+
+  PetscFunctionBegin;
+  PetscCall(PetscCalloc1(sim->size, &load));
+  for (PetscInt i = 0; i < dc->ncells; i++) load[dc->owner[i]] += cwork[i];
+  for (PetscMPIInt r = 0; r < sim->size; r++) {
+    tot += load[r];
+    mx = PetscMax(mx, load[r]);
+  }
+  *imb = tot > 0 ? (PetscReal)mx * sim->size / (PetscReal)tot : 1.0;
+  PetscCall(PetscFree(load));
+  PetscFunctionReturn(0);
+}
+
 /* Contiguous chunks of equal weight in key order: the fallback for tiny graphs and -partition_type slab */
 static void SpallPartitionSlab_Private(PetscInt nc, const PetscInt w[], PetscMPIInt size, PetscMPIInt part[])
 {
@@ -320,12 +380,15 @@ static void SpallPartitionSlab_Private(PetscInt nc, const PetscInt w[], PetscMPI
   }
 }
 
-/* METIS_PartGraphKway on the graph of occupied cells, weighted by particle count (rank 0 computes, all receive). */
-static PetscErrorCode SpallDecompPartition_Private(SpallSim sim)
+/* METIS_PartGraphKway on the graph of occupied cells (rank 0 computes, all receive), the vertices weighted by the
+   cells' work cwork[] (NULL: particle count), or with -partition_weight both by the work and the particles (two
+   constraints). cwork[] is in the order of the cell table and is compacted with it. */
+static PetscErrorCode SpallDecompPartition_Private(SpallSim sim, PetscInt64 cwork[])
 {
   SpallDecomp *dc = &sim->decomp;
-  PetscInt     nc = 0;
+  PetscInt     nc = 0, *wcell;
   PetscMPIInt *part;
+  PetscInt64   wscale = 1, wsum = 0;
 
   PetscFunctionBegin;
   PetscCall(PetscLogEventBegin(SPALL_Partition, 0, 0, 0, 0));
@@ -336,9 +399,18 @@ static PetscErrorCode SpallDecompPartition_Private(SpallSim sim)
       dc->count[nc] = dc->count[i];
       dc->rmax[nc]  = dc->rmax[i];
       dc->owner[nc] = dc->owner[i];
+      if (cwork) cwork[nc] = cwork[i];
       nc++;
     }
   dc->ncells = nc;
+  /* the work as METIS's 32-bit weights: scaled so that their sum stays below 2^28 */
+  PetscCall(PetscMalloc1(nc + 1, &wcell));
+  if (cwork) {
+    for (PetscInt i = 0; i < nc; i++) wsum += cwork[i];
+    if (wsum > ((PetscInt64)1 << 28)) wscale = (wsum >> 28) + 1;
+    for (PetscInt i = 0; i < nc; i++) wcell[i] = (PetscInt)PetscMax(1, cwork[i] / wscale);
+  } else
+    for (PetscInt i = 0; i < nc; i++) wcell[i] = dc->count[i];
   PetscCall(SpallDecompRebuildHash_Private(dc));
   PetscCall(PetscMalloc1(nc + 1, &part));
   if (sim->size == 1) {
@@ -346,17 +418,18 @@ static PetscErrorCode SpallDecompPartition_Private(SpallSim sim)
   } else if (sim->rank == 0) {
     PetscBool done = PETSC_FALSE;
     if (dc->use_metis && nc >= 2 * sim->size) {
-      idx_t    nvtxs = (idx_t)nc, ncon = 1, nparts = (idx_t)sim->size, objval, *xadj, *adjncy, *vwgt, *ipart, nadj = 0;
+      idx_t    nvtxs = (idx_t)nc, ncon = (cwork && dc->weight == SPALL_PARTITION_WEIGHT_BOTH) ? 2 : 1, nparts = (idx_t)sim->size, objval, *xadj, *adjncy, *vwgt, *ipart, nadj = 0;
       idx_t    options[METIS_NOPTIONS];
       int      status;
       PetscInt nstencil = 1;
       for (PetscInt d = 0; d < sim->dim; d++) nstencil *= 3;
-      PetscCall(PetscMalloc4(nc + 1, &xadj, (size_t)nc * nstencil, &adjncy, nc, &vwgt, nc, &ipart));
+      PetscCall(PetscMalloc4(nc + 1, &xadj, (size_t)nc * nstencil, &adjncy, (size_t)nc * ncon, &vwgt, nc, &ipart));
       xadj[0] = 0;
       for (PetscInt i = 0; i < nc; i++) {
         PetscInt64 c[3];
         SpallCellCoords(dc->key[i], c);
-        vwgt[i] = (idx_t)dc->count[i];
+        vwgt[i * ncon] = (idx_t)wcell[i];
+        if (ncon == 2) vwgt[i * ncon + 1] = (idx_t)dc->count[i];
         for (PetscInt s = 0; s < nstencil; s++) {
           PetscInt64 o[3] = {0, 0, 0}, cn[3];
           PetscInt   t    = s, j;
@@ -380,18 +453,20 @@ static PetscErrorCode SpallDecompPartition_Private(SpallSim sim)
       METIS_SetDefaultOptions(options);
       options[METIS_OPTION_NUMBERING] = 0;
       options[METIS_OPTION_SEED]      = 12345;
-      status                          = METIS_PartGraphKway(&nvtxs, &ncon, xadj, adjncy, vwgt, NULL, NULL, &nparts, NULL, NULL, options, &objval, ipart);
+      if (cwork) options[METIS_OPTION_UFACTOR] = 10; /* the work to within 1 % (default 3 %); particles: as before */
+      status = METIS_PartGraphKway(&nvtxs, &ncon, xadj, adjncy, vwgt, NULL, NULL, &nparts, NULL, NULL, options, &objval, ipart);
       if (status == METIS_OK) {
         for (PetscInt i = 0; i < nc; i++) part[i] = (PetscMPIInt)ipart[i];
         done = PETSC_TRUE;
       } else PetscCall(PetscInfo(NULL, "METIS_PartGraphKway failed (%d): slab partition instead\n", status));
       PetscCall(PetscFree4(xadj, adjncy, vwgt, ipart));
     }
-    if (!done) SpallPartitionSlab_Private(nc, dc->count, sim->size, part);
+    if (!done) SpallPartitionSlab_Private(nc, wcell, sim->size, part);
   }
   PetscCallMPI(MPI_Bcast(part, (PetscMPIInt)nc, MPI_INT, 0, sim->comm));
   for (PetscInt i = 0; i < nc; i++) dc->owner[i] = part[i];
   PetscCall(PetscFree(part));
+  PetscCall(PetscFree(wcell));
   dc->npartitions++;
   PetscCall(PetscLogEventEnd(SPALL_Partition, 0, 0, 0, 0));
   PetscFunctionReturn(0);
@@ -472,18 +547,22 @@ static PetscErrorCode SpallDecompCountLocal_Private(SpallSim sim, PetscInt n, co
   PetscFunctionReturn(0);
 }
 
-/* Send every particle to the owner of its cell; repartition first when forced, when the load imbalance
-   (max/mean particles per rank) exceeds -partition_imbalance, or when h changed so much that the cell grid
-   no longer fits the kernel support. Then sort the local particles by (material, cell) and record the per-cell
-   search radii that the ghost search needs. */
+/* Send every particle to the owner of its cell; repartition first when forced, when the load imbalance exceeds
+   -partition_imbalance (and is clearly worse than the partitioner achieved: 2 % hysteresis), or when h changed so
+   much that the cell grid no longer fits the kernel support. The load is what -partition_weight balances: the
+   interacting pairs of the last RHS (pairs: measured before the particles move, so that a repartition costs one
+   migration; both: also the particles after it) or the particles (particles: after the migration). Without pair
+   counts yet (the first partition, after a restart) the cells are weighted by their particles. Then sort the local
+   particles by (material, cell) and record the per-cell search radii that the ghost search needs. */
 PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
 {
   SpallDecomp *dc = &sim->decomp;
   PetscInt     n, nmax, *perm;
   PetscInt64   ntot, nloc;
-  PetscInt64  *key;
-  PetscBool    repart   = force;
+  PetscInt64  *key, *cwork = NULL;
+  PetscBool    repart = force, pair_trigger = PETSC_FALSE;
   PetscReal    edge_min = PetscMin(dc->edge[0], PetscMin(sim->dim > 1 ? dc->edge[1] : dc->edge[0], sim->dim > 2 ? dc->edge[2] : dc->edge[0]));
+  PetscReal    pbefore  = 0;
 
   PetscFunctionBegin;
   if (!repart && dc->ncells && (dc->rmax_global > 2.0 * edge_min || dc->rmax_global < 0.25 * edge_min)) {
@@ -492,12 +571,36 @@ PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
   }
   if (repart || !dc->ncells) PetscCall(SpallDecompChooseGrid_Private(sim));
   PetscCall(SpallDecompLocalKeys_Private(sim, &n, &key));
+  if (dc->weight != SPALL_PARTITION_WEIGHT_PARTICLES && sim->size > 1 && dc->work_valid) {
+    PetscCall(SpallDecompCellWork_Private(sim, n, key, &cwork));
+    PetscCall(SpallDecompWorkImbalance_Private(sim, cwork, &dc->pimbalance));
+    if (!repart && dc->pimbalance > dc->imbalance_max && dc->pimbalance > 1.02 * dc->pimbalance_best) {
+      repart = pair_trigger = PETSC_TRUE;
+      pbefore               = dc->pimbalance;
+      PetscCall(PetscLogEventBegin(SPALL_Repartition, 0, 0, 0, 0));
+    }
+  }
   if (repart) {
     PetscCall(SpallDecompCountLocal_Private(sim, n, key));
-    PetscCall(SpallDecompPartition_Private(sim));
+    if (cwork) {
+      PetscCall(SpallDecompPartition_Private(sim, cwork));
+      PetscCall(SpallDecompWorkImbalance_Private(sim, cwork, &dc->pimbalance));
+      dc->pimbalance_best = dc->pimbalance;
+    } else {
+      /* no pair counts yet: particles; the first rebuild measures the pairs (an estimate from the particle counts
+         of the cell stencils, count_c * sum of its 3^dim neighbours, balanced the first window worse: 1.068 against
+         1.053 on the hypervelocity example, 2 ranks) */
+      PetscCall(SpallDecompPartition_Private(sim, NULL));
+      dc->pimbalance_best = 1.0;
+    }
   }
   PetscCall(PetscFree(key));
   PetscCall(SpallDecompSend_Private(sim));
+  if (pair_trigger) {
+    PetscCall(PetscLogEventEnd(SPALL_Repartition, 0, 0, 0, 0));
+    dc->nrepart_pairs++;
+    PetscCall(PetscPrintf(sim->comm, "  repartition %" PetscInt_FMT ": pair imbalance %.3f > -partition_imbalance %.3f, now %.3f\n", dc->npartitions, (double)pbefore, (double)dc->imbalance_max, (double)dc->pimbalance));
+  }
 
   /* load balance */
   PetscCall(DMSwarmGetLocalSize(sim->sw, &n));
@@ -507,12 +610,16 @@ PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
   dc->imbalance = ntot ? (PetscReal)nmax * sim->size / (PetscReal)ntot : 1.0;
   if (repart) dc->imbalance_best = dc->imbalance;
   /* repartition only when the balance is worse than allowed and clearly worse than the partitioner achieved */
-  if (!repart && sim->size > 1 && dc->imbalance > dc->imbalance_max && dc->imbalance > 1.02 * dc->imbalance_best) {
+  if (!repart && sim->size > 1 && dc->weight != SPALL_PARTITION_WEIGHT_PAIRS && dc->imbalance > dc->imbalance_max && dc->imbalance > 1.02 * dc->imbalance_best) {
     PetscReal before = dc->imbalance;
     PetscCall(PetscLogEventBegin(SPALL_Repartition, 0, 0, 0, 0));
     PetscCall(SpallDecompLocalKeys_Private(sim, &n, &key));
     PetscCall(SpallDecompCountLocal_Private(sim, n, key));
-    PetscCall(SpallDecompPartition_Private(sim));
+    PetscCall(SpallDecompPartition_Private(sim, cwork)); /* no new cells since cwork: the same table */
+    if (cwork) {
+      PetscCall(SpallDecompWorkImbalance_Private(sim, cwork, &dc->pimbalance));
+      dc->pimbalance_best = dc->pimbalance;
+    }
     PetscCall(PetscFree(key));
     PetscCall(SpallDecompSend_Private(sim));
     PetscCall(DMSwarmGetLocalSize(sim->sw, &n));
@@ -563,6 +670,8 @@ PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
   }
   PetscCall(SpallSwarmPermute(sim, perm));
   PetscCall(PetscFree(perm));
+  PetscCall(PetscFree(cwork));
+  dc->work_valid = PETSC_FALSE; /* the rows moved: the next RHS counts the pairs again */
   PetscCall(SpallDecompCountLocal_Private(sim, n, key));
   PetscCall(PetscFree(key));
   sim->nlocal = n;
@@ -574,18 +683,24 @@ PetscErrorCode SpallDecompSetUp(SpallSim sim)
   SpallDecomp *dc       = &sim->decomp;
   PetscInt     ptype    = 0;
   const char  *ptypes[] = {"metis", "slab", "SpallPartitionType", "SPALL_PARTITION_", NULL};
+  const char  *wtypes[] = {"particles", "pairs", "both", "SpallPartitionWeight", "SPALL_PARTITION_WEIGHT_", NULL};
+  PetscInt     wtype    = SPALL_PARTITION_WEIGHT_PAIRS;
 
   PetscFunctionBegin;
   dc->imbalance_max = 1.1;
   dc->use_metis     = PETSC_TRUE;
   PetscOptionsBegin(sim->comm, NULL, "Domain decomposition", "SpallSim");
-  PetscCall(PetscOptionsReal("-partition_imbalance", "Repartition when max/mean particles per rank exceeds this", "", dc->imbalance_max, &dc->imbalance_max, NULL));
+  PetscCall(PetscOptionsReal("-partition_imbalance", "Repartition when the load max/mean over the ranks (what -partition_weight balances) exceeds this", "", dc->imbalance_max, &dc->imbalance_max, NULL));
   PetscCall(PetscOptionsEList("-partition_type", "Partitioner of the cell graph", "", ptypes, 2, ptypes[ptype], &ptype, NULL));
+  PetscCall(PetscOptionsEList("-partition_weight", "Load the partition balances: interacting pairs of the last RHS (the pair loops' work), particles, or both (two METIS constraints)", "", wtypes, 3, wtypes[wtype], &wtype, NULL));
   PetscCall(PetscOptionsReal("-domain_cell_size", "Minimum edge of the decomposition cells (default: the largest kernel support with skin)", "", dc->edge_user, &dc->edge_user, NULL));
   PetscOptionsEnd();
   PetscCheck(dc->imbalance_max >= 1.0, sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-partition_imbalance %g must be >= 1", (double)dc->imbalance_max);
   PetscCheck(dc->edge_user >= 0, sim->comm, PETSC_ERR_ARG_OUTOFRANGE, "-domain_cell_size %g must be >= 0", (double)dc->edge_user);
-  dc->use_metis = (PetscBool)(ptype == 0);
+  dc->use_metis       = (PetscBool)(ptype == 0);
+  dc->weight          = wtype;
+  dc->pimbalance      = 1.0;
+  dc->pimbalance_best = 1.0;
   PetscFunctionReturn(0);
 }
 
@@ -595,6 +710,8 @@ PetscErrorCode SpallDecompDestroy(SpallSim sim)
 
   PetscFunctionBegin;
   PetscCall(PetscFree4(dc->key, dc->owner, dc->count, dc->rmax));
+  PetscCall(PetscFree(dc->work));
+  dc->work_cap = dc->nwork = 0;
   PetscCall(SpallHashDestroy(&dc->hash));
   dc->ncells = 0;
   PetscFunctionReturn(0);

@@ -282,6 +282,7 @@ static PetscErrorCode SPALL_FN(SpallSPHRates_Solid)(SpallSim sim, SpallStateBloc
   PetscReal      *w, *dw, *rr, *qd = NULL, *wd = NULL, *dwd = NULL, *rec, dtc = PETSC_MAX_REAL, dtf = PETSC_MAX_REAL, dtr = PETSC_MAX_REAL;
   PetscInt        ic = -1, jf = -1, ir = -1; /* arg-min of the time-step limits */
   PetscInt64      nint = 0;
+  PetscInt       *work = NULL;
   SpallPairChunk  ch;
 
   PetscFunctionBegin;
@@ -330,6 +331,7 @@ static PetscErrorCode SPALL_FN(SpallSPHRates_Solid)(SpallSim sim, SpallStateBloc
     }
 #endif
   }
+  PetscCall(SpallDecompWorkRows(sim, n, &work));
   PetscCall(SpallPairChunkCreate(sim, &ch));
   w  = ch.w;
   dw = ch.dw;
@@ -339,6 +341,8 @@ static PetscErrorCode SPALL_FN(SpallSPHRates_Solid)(SpallSim sim, SpallStateBloc
     PetscInt i1;
     PetscCall(SpallPairChunkInteracting(sim, i0, rec + RX, RL, rec + RH, RL, PETSC_TRUE, &ch));
     i1 = ch.i1;
+    if (work) /* the work of each row, for -partition_weight pairs */
+      for (PetscInt i = i0; i < i1; i++) work[i] = ch.start[i - i0 + 1] - ch.start[i - i0];
     if (art) {
       for (PetscInt i = i0; i < i1; i++) {
         const PetscReal *ri = rec + (size_t)RL * i;

@@ -187,7 +187,19 @@ typedef struct {
   PetscReal    imb_step_max, imb_step_sum;   /* particles max/mean per step (what the partitioner balances): largest, sum */
   PetscReal    pimb_step_max, pimb_step_sum; /* interacting pairs of the step's last RHS, max/mean (the pair loops' work) */
   PetscInt     imb_nsteps;
+  PetscInt     weight;                      /* -partition_weight: SPALL_PARTITION_WEIGHT_PARTICLES, _PAIRS, _BOTH */
+  PetscInt    *work;                        /* interacting pairs of each owned row in the last RHS (weight pairs/both) */
+  PetscInt     nwork, work_cap;             /* rows filled, allocated */
+  PetscBool    work_valid;                  /* work[] is in the swarm's current local order (an RHS since the last migration) */
+  PetscReal    pimbalance, pimbalance_best; /* pairs max/mean per rank at the last rebuild (from work[]); right after a partition */
+  PetscInt     nrepart_pairs;               /* repartitions triggered by the pair imbalance */
 } SpallDecomp;
+
+typedef enum {
+  SPALL_PARTITION_WEIGHT_PARTICLES,
+  SPALL_PARTITION_WEIGHT_PAIRS,
+  SPALL_PARTITION_WEIGHT_BOTH
+} SpallPartitionWeight;
 
 typedef struct {
   PetscSF      sf; /* roots: owned, leaves: ghosts */
@@ -559,6 +571,7 @@ PETSC_EXTERN PetscErrorCode SpallDomainSetFromOptions(SpallSim);
 PETSC_EXTERN PetscErrorCode SpallDecompSetUp(SpallSim);
 PETSC_EXTERN PetscErrorCode SpallDecompMigrate(SpallSim, PetscBool);
 PETSC_EXTERN PetscErrorCode SpallDecompDestroy(SpallSim);
+PETSC_EXTERN PetscErrorCode SpallDecompWorkRows(SpallSim, PetscInt, PetscInt **);
 PETSC_EXTERN PetscErrorCode SpallHashInsert(SpallHash *, PetscInt64, PetscInt);
 PETSC_EXTERN PetscErrorCode SpallHashClear(SpallHash *);
 PETSC_EXTERN PetscErrorCode SpallHashReserveExternal(SpallHash *, PetscInt);
