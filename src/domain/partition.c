@@ -588,8 +588,8 @@ PetscErrorCode SpallDecompMigrate(SpallSim sim, PetscBool force)
       dc->pimbalance_best = dc->pimbalance;
     } else {
       /* no pair counts yet: particles; the first rebuild measures the pairs (an estimate from the particle counts
-         of the cell stencils, count_c * sum of its 3^dim neighbours, balanced the first window worse: 1.068 against
-         1.053 on the hypervelocity example, 2 ranks) */
+         of the cell stencils, count_c * sum of its 3^dim neighbours, was no better on the hypervelocity example:
+         benchmarks/README.md, dynamic_balance.py) */
       PetscCall(SpallDecompPartition_Private(sim, NULL));
       dc->pimbalance_best = 1.0;
     }
@@ -684,7 +684,7 @@ PetscErrorCode SpallDecompSetUp(SpallSim sim)
   PetscInt     ptype    = 0;
   const char  *ptypes[] = {"metis", "slab", "SpallPartitionType", "SPALL_PARTITION_", NULL};
   const char  *wtypes[] = {"particles", "pairs", "both", "SpallPartitionWeight", "SPALL_PARTITION_WEIGHT_", NULL};
-  PetscInt     wtype    = SPALL_PARTITION_WEIGHT_PAIRS;
+  PetscInt     wtype    = SPALL_PARTITION_WEIGHT_BOTH; /* work and memory balanced (benchmarks/README.md) */
 
   PetscFunctionBegin;
   dc->imbalance_max = 1.1;

@@ -145,6 +145,7 @@ def cases(F):
         ("empty scene (no -bodies)", None,
          ["-dim", 1, "-domain_lower", 0, "-domain_upper", 1, "-ts_max_time", 0.1], ["-bodies"], None, 1),
         ("unknown kernel", "sod", ["-sph_kernel", "foo"], ["-sph_kernel"], "foo", 1),
+        ("unknown partition weight", "sod", ["-partition_weight", "foo"], ["-partition_weight"], "foo", 1),
         ("unknown EOS", "sod", ["-material_air_eos_type", "foo"], ["-material_air_eos_type"], "foo", 1),
         ("unknown TS type", "sod", ["-ts_type", "foo"], ["-ts_type"], "foo", 1),
         ("misspelled option", "sod", ["-body_left_spacng", 0.01], ["-body_left_spacng"], 0.01, 1),

@@ -21,7 +21,7 @@ Checks (the printed values are rounded to 3 decimals: tolerance 5e-4, the roundi
   first rebuild (and the step it follows) at the lattice value, the others at <= 1.05 (the progress lines give
   the step of the first rebuild);
 * results independent of the partition: the final snapshot of 1 rank, 2 ranks (particles), 2 and 3 ranks
-  (pairs) bitwise identical, every dataset (per-particle ones sorted by id) except /restart/options.
+  (pairs), 2 ranks (both, the default) bitwise identical, every dataset (per-particle ones sorted by id) except /restart/options.
 """
 
 import os
@@ -110,7 +110,7 @@ def main():
     B, S, npb = lattice_pairs(20, 15), lattice_pairs(300, 1), 300
     runs = {}
     for label, np_, weight in (("1 rank", 1, "pairs"), ("2 ranks particles", 2, "particles"),
-                               ("2 ranks pairs", 2, "pairs"), ("3 ranks pairs", 3, "pairs")):
+                               ("2 ranks pairs", 2, "pairs"), ("3 ranks pairs", 3, "pairs"), ("2 ranks both", 2, "both")):
         _, out, _, outdir = run_spall(scene, np_, ["-partition_weight", weight, "-progress_interval", 1],
                                       tag=f"partition_weight_{np_}_{weight}")
         runs[label] = (out, list_snapshots(outdir, "pw")[-1])
@@ -141,7 +141,7 @@ def main():
     tab.section("final snapshots bitwise equal to the 1-rank run")
     ref_ds = datasets(runs["1 rank"][1])
     tab.info("datasets and attributes compared", len(ref_ds))
-    for label in ("2 ranks particles", "2 ranks pairs", "3 ranks pairs"):
+    for label in ("2 ranks particles", "2 ranks pairs", "3 ranks pairs", "2 ranks both"):
         ds = datasets(runs[label][1])
         bad = sorted(k for k in set(ref_ds) | set(ds) if k not in ref_ds or k not in ds or not bitwise(ref_ds[k], ds[k]))
         tab.true(f"{label}: every dataset bitwise equal", not bad, " ".join(bad[:6]) or "all equal")
