@@ -59,27 +59,34 @@ Scheme
 Measurement (equivalent of examples/taylor_bar/measure.py)
 ----------------------------------------------------------
   Spall measures particle centres plus half a lattice cell: Lf = max z - min z + dz, i.e. the extent of the
-  material along z, and Df = 2 (max r of the lowest particle layer + dx/2), i.e. the largest radius of the
-  material within the lowest layer of cells (thickness dz = L0/107 = 0.237 mm at N = 32).  The FE nodes lie on
-  the material surface, so:
+  material along z, and Df = 2 (max r over the "impact face" + dx/2), the face being the particles whose centres
+  lie within dx of the lowest centre (at N = 32: dx = 0.238 mm, dz = L0/107 = 0.237 mm < dx, so it holds the two
+  lowest layers of the initial lattice).  The lowest centre sits about dz/2 above the material's bottom, so the
+  face covers the material up to about dz/2 + dx = 0.357 mm above it.  The FE nodes lie on the material surface:
     Lf = max z - min z over all nodes (no correction);
-    Df = 2 max r over the nodes with z < min z + dz32 (dz32 = 0.2374 mm, the N = 32 layer) [primary];
-    Df_face = 2 max r over the nodes on the wall (z < min z + 1e-9 m), printed for information.
+    Df = 2 max r over the nodes with z < min z + dz32/2 + dx32 (0.357 mm) [primary, the equivalent of Spall's];
+    Df_dz = the same within dz32 = 0.237 mm, and Df_face = 2 max r of the nodes on the wall (z < min z + 1e-9 m),
+    printed for information (they differ where the rim of the footprint lifts off the wall).
+  All at t = 80 us, when the bar has left the wall (min z > 0) and flies off with a few m/s.
 
 Checks printed
 --------------
-  energy balance (kinetic + internal + wall losses against the initial kinetic energy), kinetic energy at the
-  end (< 1e-3 of the initial: the bar is at rest), an elastic run (v = 10 m/s, A = 1e12 Pa: mean axial stress at
+  energy balance (kinetic + internal + wall losses against the initial kinetic energy; the internal energy
+  holds the elastic, plastic, viscous and hourglass work), the kinetic energy at the end against the initial
+  one, whole and without the rigid motion of the centre of mass (the bar rebounds elastically at a few m/s:
+  its shape no longer changes), an elastic run (v = 10 m/s, A = 1e12 Pa: mean axial stress at
   mid-length against the 1D bar-wave value rho c_b v, c_b = sqrt(E/rho), contact time against 2 L0/c_b and the
   rebound velocity), mesh convergence (observed order and Richardson extrapolation) and a dt check (CFL 0.5 vs
   0.25).
 
 Usage
 -----
+  (meshes: nr zones across the radius, nz = round(nr L0/D0) along the bar, i.e. zones of aspect dz/dr ~ 2)
   /usr/bin/python3 tests/verification/fem_taylor.py                 # the table (meshes 8, 16, 32; see --help)
   /usr/bin/python3 tests/verification/fem_taylor.py --meshes 8,16,32,64 --cases mu0.3_190
   /usr/bin/python3 tests/verification/fem_taylor.py --checks        # elastic run and dt check only
-  Writes output/fem_taylor/fem_taylor.md (and a .json of all runs).
+  /usr/bin/python3 tests/verification/fem_taylor.py --table output/fem_taylor/*.json   # one table of all runs
+  Writes output/fem_taylor/fem_taylor[_<cases>_<meshes>].{md,json}.
 Run time (shared 2-core machine, numpy, one core): mesh nr = 8 (8x27 zones) ~ 5 s, 16x53 ~ 25 s,
 32x107 ~ 2.5 min, 64x213 ~ 15 min per case (see the README section for the measured times).
 """
@@ -104,7 +111,11 @@ ETA_LIMIT = 0.8 / S_US  # Spall's compression limit (0.8 of the Hugoniot singula
 
 Q1, Q2 = 1.5, 0.06
 K_HG = 0.1
-DZ32 = L0 / round(L0 / (D0 / 32))  # Spall's axial lattice step at N = 32 (the Df layer)
+DX32 = D0 / 32  # Spall's lattice spacing at N = 32
+DZ32 = L0 / round(L0 / DX32)  # and its axial step
+# Spall's impact face: particle centres within dx of the lowest centre, which sits ~dz/2 above the material's
+# bottom, so the face covers the material up to ~dz/2 + dx above it: the FE's Df layer
+DF_LAYER = 0.5 * DZ32 + DX32
 
 
 # ------------------------------------------------------------------------------------------------------------
@@ -395,23 +406,26 @@ def run(nr, nz=None, v0=190.0, wall="coulomb", mu=0.3, cfl=0.5, rate="consistent
     IE = float(np.sum(mz * e))
     zmin = z.min()
     lf = z.max() - zmin
-    low = z < zmin + DZ32
-    df = 2 * r[low].max()
-    face = z < zmin + 1e-9
-    df_face = 2 * r[face].max()
+    df = 2 * r[z < zmin + DF_LAYER].max()
+    df_dz = 2 * r[z < zmin + DZ32].max()
+    df_face = 2 * r[z < zmin + 1e-9].max()
     res = dict(nr=nr, nz=nz, v=v0, wall=wall, mu=mu, cfl=cfl, rate=rate, A=A_jc, t=t, steps=step, min_dt=min_dt,
-               Lf=float(lf), Df=float(df), Df_face=float(df_face), zmin=float(zmin),
+               Lf=float(lf), Df=float(df), Df_dz=float(df_dz), Df_face=float(df_face), zmin=float(zmin),
                KE0=float(KE0), KE=float(KE), IE=IE, W_f=float(w_f), W_wall=float(w_wall), W_hg=float(w_hg),
                dE=float((KE + IE + w_wall - KE0) / KE0), KE_end=float(KE / KE0),
                vcm=float(np.sum(mn * vz) / np.sum(mn)),
                KE_def=float((KE - 0.5 * np.sum(mn) * (np.sum(mn * vz) / np.sum(mn)) ** 2) / KE0),
                eps_max=float(ep.max()), max_eta=max_eta, wall_s=time.time() - t_wall0)
     assert max_eta < ETA_LIMIT, "compression beyond Spall's EOS limit: the EOS used here would differ"
+    # final outline: the nodes of the bottom row, the outer column and the top row (for profiles)
+    nrow = nr + 1
+    outline = np.concatenate([np.arange(nrow), np.arange(nz + 1) * nrow + nr, nz * nrow + np.arange(nrow)])
+    res["outline"] = [[float(r[k]), float(z[k] - zmin)] for k in outline]
     if history:
         res["hist"] = hist
     if not quiet:
         print(f"  nr {nr:3d} nz {nz:3d} v {v0:.0f} {wall:7s} mu {mu} cfl {cfl} {rate}: Lf {1e3 * lf:.3f} mm "
-              f"Df {1e3 * df:.3f} mm (face {1e3 * df_face:.3f}) steps {step} max eps_p {ep.max():.2f} "
+              f"Df {1e3 * df:.3f} mm (dz layer {1e3 * df_dz:.3f}, face {1e3 * df_face:.3f}) steps {step} max eps_p {ep.max():.2f} "
               f"dE/KE0 {res['dE']:+.1e} KE/KE0 {res['KE_end']:.1e} vcm {res['vcm']:+.2f} m/s KE-rigid {res['KE_def']:.1e} wall {w_wall / KE0:.2e} hg {w_hg / KE0:.1e} "
               f"IE/KE0 {IE / KE0:.4f} -Wf/KE0 {-w_f / KE0:.4f} ({res['wall_s']:.0f} s)", flush=True)
     return res
@@ -468,6 +482,55 @@ CASES = {"slip_190": (190, "slip", 0.0), "stick_190": (190, "stick", 0.0), "mu0.
          "slip_130": (130, "slip", 0.0), "stick_130": (130, "stick", 0.0), "mu0.3_130": (130, "coulomb", 0.3)}
 
 
+def case_of(r):
+    for name, (v, wall, mu) in CASES.items():
+        if r["v"] == v and r["wall"] == wall and (wall != "coulomb" or r["mu"] == mu):
+            return name
+    return None
+
+
+def table(runs, rate="consistent", cfl=0.5):
+    """markdown table of Lf, Df per case x mesh from a list of run results (the last run of a kind wins), with the
+    Richardson values from the three finest meshes (refinement ratio 2)"""
+    sel = {}
+    for r in runs:
+        if r["rate"] == rate and r["cfl"] == cfl and r["A"] == JC["A"] and abs(r["t"] - T_END) < 1e-9:
+            name = case_of(r)
+            if name:
+                sel[(name, r["nr"])] = r
+    meshes = sorted({k[1] for k in sel})
+    lines = ["| case | v (m/s) | wall | " + " | ".join(f"Lf {m}x{int(round(m * L0 / D0))}" for m in meshes)
+             + " | Lf order | **Lf (mm)** | " + " | ".join(f"Df {m}" for m in meshes)
+             + " | Df order | **Df (mm)** | Df face (finest) | max dE/KE0 | KE_end/KE0 | (KE_end - rigid)/KE0 |",
+             "|---" * (11 + 2 * len(meshes)) + "|"]
+    rows = {}
+    for name, (v, wall, mu) in CASES.items():
+        rs = [sel[(name, m)] for m in meshes if (name, m) in sel]
+        if not rs:
+            continue
+        ms = [r["nr"] for r in rs]
+        row = {}
+        for key in ("Lf", "Df"):
+            f = [r[key] for r in rs]
+            if len(f) >= 3 and ms[-1] == 2 * ms[-2] == 4 * ms[-3]:
+                row[key] = richardson(f, 2.0)
+            else:
+                row[key] = (float("nan"), f[-1], abs(f[-1] - f[-2]) if len(f) > 1 else float("nan"))
+        rows[name] = dict(row, finest=ms[-1])
+        cell = {r["nr"]: r for r in rs}
+        wl = {"slip": "frictionless", "stick": "sticking", "coulomb": f"Coulomb mu {mu}"}[wall]
+        pL, eL, uL = row["Lf"]
+        pD, eD, uD = row["Df"]
+        lines.append(f"| {name} | {v:.0f} | {wl} | "
+                     + " | ".join(f"{1e3 * cell[m]['Lf']:.3f}" if m in cell else "-" for m in meshes)
+                     + f" | {pL:.2f} | **{1e3 * eL:.2f} +- {1e3 * uL:.2f}** | "
+                     + " | ".join(f"{1e3 * cell[m]['Df']:.3f}" if m in cell else "-" for m in meshes)
+                     + f" | {pD:.2f} | **{1e3 * eD:.2f} +- {1e3 * uD:.2f}** | {1e3 * rs[-1]['Df_face']:.2f} "
+                     f"| {max(abs(r['dE']) for r in rs):.1e} | {max(r['KE_end'] for r in rs):.1e} "
+                     f"| {max(r['KE_def'] for r in rs):.1e} |")
+    return "\n".join(lines), rows
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--meshes", default="8,16,32", help="zones across the radius (nz = round(nr L0/D0))")
@@ -476,13 +539,24 @@ def main():
     ap.add_argument("--cfl", type=float, default=0.5)
     ap.add_argument("--checks", action="store_true", help="elastic run and dt check only")
     ap.add_argument("--nochecks", action="store_true", help="skip the elastic run and the dt check")
+    ap.add_argument("--table", nargs="+", metavar="JSON", help="only print the table of the runs stored in these files")
     ap.add_argument("--out", default=os.path.join("output", "fem_taylor"))
     a = ap.parse_args()
+    if a.table:
+        runs = sum((json.load(open(f))["runs"] for f in a.table), [])
+        txt, _ = table(runs, a.rate, a.cfl)
+        print(txt)
+        with open(os.path.join(a.out, "fem_taylor_table.md"), "w") as fh:
+            fh.write(f"FE reference (fem_taylor.py, {a.rate} rate, CFL {a.cfl}), t = {1e6 * T_END:.0f} us, from "
+                     f"{', '.join(a.table)}\n\n{txt}\n")
+        return
     os.makedirs(a.out, exist_ok=True)
     meshes = [int(m) for m in a.meshes.split(",")]
     t0 = time.time()
     allruns = []
     checks = {}
+    tag = "" if a.cases == ",".join(CASES) and a.meshes == "8,16,32" else "_" + a.cases.replace(",", "-") + "_" + a.meshes.replace(",", "-")
+    jpath = os.path.join(a.out, f"fem_taylor{tag}.json")
     if not a.nochecks:
         checks["elastic"] = elastic_check()
         print("dt check (nr 16, 190 m/s, mu 0.3):")
@@ -494,38 +568,16 @@ def main():
         allruns += [r1, r2]
     if a.checks:
         return
-    rows = []
     for name in a.cases.split(","):
         v, wall, mu = CASES[name]
         print(f"case {name} ({a.rate} rate):")
-        rs = [run(m, v0=v, wall=wall, mu=mu, cfl=a.cfl, rate=a.rate, quiet=False) for m in meshes]
-        allruns += rs
-        row = dict(case=name, v=v, wall=wall, mu=mu, runs=rs)
-        for key in ("Lf", "Df", "Df_face"):
-            f = [r[key] for r in rs]
-            row[key] = richardson(f, meshes[-1] / meshes[-2]) if len(f) >= 3 else (float("nan"), f[-1], abs(f[-1] - f[0]))
-        rows.append(row)
-        with open(os.path.join(a.out, "fem_taylor.json"), "w") as fh:
-            json.dump(dict(checks=checks, runs=allruns, rows=[{k: v for k, v in r.items() if k != "runs"}
-                                                              for r in rows]), fh, indent=1, default=float)
-    lines = ["| case | v (m/s) | wall | " + " | ".join(f"Lf {m}x{rs[k]['nz']}" for k, m in enumerate(meshes))
-             + " | Lf order | **Lf converged (mm)** | " + " | ".join(f"Df {m}" for m in meshes)
-             + " | Df order | **Df converged (mm)** | Df face (finest) | max dE/KE0 | KE_end/KE0 | (KE_end - rigid)/KE0 |",
-             "|---" * (11 + 2 * len(meshes)) + "|"]
-    for row in rows:
-        rs = row["runs"]
-        pL, eL, uL = row["Lf"]
-        pD, eD, uD = row["Df"]
-        wl = {"slip": "frictionless", "stick": "sticking", "coulomb": f"Coulomb mu {row['mu']}"}[row["wall"]]
-        lines.append(f"| {row['case']} | {row['v']:.0f} | {wl} | " + " | ".join(f"{1e3 * r['Lf']:.3f}" for r in rs)
-                     + f" | {pL:.2f} | **{1e3 * eL:.2f} +- {1e3 * uL:.2f}** | "
-                     + " | ".join(f"{1e3 * r['Df']:.3f}" for r in rs)
-                     + f" | {pD:.2f} | **{1e3 * eD:.2f} +- {1e3 * uD:.2f}** | {1e3 * rs[-1]['Df_face']:.2f} "
-                     f"| {max(abs(r['dE']) for r in rs):.1e} | {max(r['KE_end'] for r in rs):.1e} "
-                     f"| {max(r['KE_def'] for r in rs):.1e} |")
-    txt = "\n".join(lines)
+        for m in meshes:
+            allruns.append(run(m, v0=v, wall=wall, mu=mu, cfl=a.cfl, rate=a.rate, quiet=False))
+            with open(jpath, "w") as fh:
+                json.dump(dict(checks=checks, runs=allruns), fh, indent=1, default=float)
+    txt, _ = table(allruns, a.rate, a.cfl)
     print(txt)
-    with open(os.path.join(a.out, "fem_taylor.md"), "w") as fh:
+    with open(jpath.replace(".json", ".md"), "w") as fh:
         fh.write(f"FE reference (fem_taylor.py, {a.rate} rate, CFL {a.cfl}), t = {1e6 * T_END:.0f} us\n\n{txt}\n")
     print(f"total {time.time() - t0:.0f} s")
 
