@@ -87,8 +87,10 @@ Usage
   /usr/bin/python3 tests/verification/fem_taylor.py --checks        # elastic run and dt check only
   /usr/bin/python3 tests/verification/fem_taylor.py --table output/fem_taylor/*.json   # one table of all runs
   Writes output/fem_taylor/fem_taylor[_<cases>_<meshes>].{md,json}.
-Run time (shared 2-core machine, numpy, one core): mesh nr = 8 (8x27 zones) ~ 5 s, 16x53 ~ 25 s,
-32x107 ~ 2.5 min, 64x213 ~ 15 min per case (see the README section for the measured times).
+Run time (wall clock on one core of a shared, loaded 2-core machine): 8x27 zones 3-14 s, 16x53 11-50 s, 32x107
+65-257 s per case (the 190 m/s cases need 22000-31000 steps there); the default table (6 cases x 3 meshes) 1111 s;
+--checks ~80 s; 64x213 (--meshes 64) about 8x the 32x107 time.  examples/taylor_bar/README.md has the results
+("Independent finite-element reference").
 """
 import argparse
 import json
@@ -409,7 +411,7 @@ def run(nr, nz=None, v0=190.0, wall="coulomb", mu=0.3, cfl=0.5, rate="consistent
     df = 2 * r[z < zmin + DF_LAYER].max()
     df_dz = 2 * r[z < zmin + DZ32].max()
     df_face = 2 * r[z < zmin + 1e-9].max()
-    res = dict(nr=nr, nz=nz, v=v0, wall=wall, mu=mu, cfl=cfl, rate=rate, A=A_jc, t=t, steps=step, min_dt=min_dt,
+    res = dict(khg=K_HG, nr=nr, nz=nz, v=v0, wall=wall, mu=mu, cfl=cfl, rate=rate, A=A_jc, t=t, steps=step, min_dt=min_dt,
                Lf=float(lf), Df=float(df), Df_dz=float(df_dz), Df_face=float(df_face), zmin=float(zmin),
                KE0=float(KE0), KE=float(KE), IE=IE, W_f=float(w_f), W_wall=float(w_wall), W_hg=float(w_hg),
                dE=float((KE + IE + w_wall - KE0) / KE0), KE_end=float(KE / KE0),
@@ -435,21 +437,20 @@ def run(nr, nz=None, v0=190.0, wall="coulomb", mu=0.3, cfl=0.5, rate="consistent
 # checks and post-processing
 # ------------------------------------------------------------------------------------------------------------
 def richardson(f, ratio=2.0):
-    """(order p, extrapolated value, uncertainty) from the last three values of a sequence refined by `ratio`.
-    Monotone with 0.5 <= p <= 4: Richardson extrapolation with the observed p, and as uncertainty Roache's
-    grid convergence index with the safety factor 1.25 of a three-mesh study, 1.25 |f_ext - f_finest|
-    (Roache 1998, Verification and Validation in Computational Science and Engineering, ch. 5), but not less
-    than 1/4 of the last change; otherwise (oscillating, or an implausible p): p = nan, value = finest mesh,
-    uncertainty = the largest of the two last changes."""
+    """(order p, value, uncertainty, used) from the last three values of a sequence refined by `ratio`.
+    Monotone with 0.5 <= p <= 4: Richardson extrapolation with the observed p, and as uncertainty Roache's grid
+    convergence index for a three-mesh study, 1.25 |f_ext - f_finest| (Roache 1998, Verification and Validation in
+    Computational Science and Engineering, ch. 5), but not less than the last change |f_finest - f_middle| (with
+    only three meshes, the coarsest 8 zones across the radius, the observed order is itself uncertain).  Otherwise (oscillating,
+    diverging or an implausible p: the meshes are not in the asymptotic range) the value of the finest mesh with
+    Roache's two-mesh GCI for an assumed first order, 3 |last change|."""
     f1, f2, f3 = f[-3:]
     d1, d2 = f2 - f1, f3 - f2
-    if d1 != 0 and d2 != 0 and d1 * d2 > 0:
-        p = math.log(abs(d1 / d2)) / math.log(ratio)
-        if 0.5 <= p <= 4.0:
-            ext = f3 + d2 / (ratio ** p - 1)
-            return p, ext, max(1.25 * abs(ext - f3), 0.25 * abs(d2))
-        return p, f3, max(abs(d1), abs(d2))
-    return float("nan"), f3, max(abs(d1), abs(d2))
+    p = math.log(abs(d1 / d2)) / math.log(ratio) if d1 * d2 > 0 else float("nan")
+    if 0.5 <= p <= 4.0:
+        ext = f3 + d2 / (ratio ** p - 1)
+        return p, ext, max(1.25 * abs(ext - f3), abs(d2)), True
+    return p, f3, 3.0 * abs(d2), False
 
 
 def elastic_check(nr=16):
@@ -494,7 +495,7 @@ def table(runs, rate="consistent", cfl=0.5):
     Richardson values from the three finest meshes (refinement ratio 2)"""
     sel = {}
     for r in runs:
-        if r["rate"] == rate and r["cfl"] == cfl and r["A"] == JC["A"] and abs(r["t"] - T_END) < 1e-9:
+        if r["rate"] == rate and r["cfl"] == cfl and r["A"] == JC["A"] and r.get("khg", 0.1) == K_HG and abs(r["t"] - T_END) < 1e-9:
             name = case_of(r)
             if name:
                 sel[(name, r["nr"])] = r
@@ -515,17 +516,17 @@ def table(runs, rate="consistent", cfl=0.5):
             if len(f) >= 3 and ms[-1] == 2 * ms[-2] == 4 * ms[-3]:
                 row[key] = richardson(f, 2.0)
             else:
-                row[key] = (float("nan"), f[-1], abs(f[-1] - f[-2]) if len(f) > 1 else float("nan"))
+                row[key] = (float("nan"), f[-1], 3 * abs(f[-1] - f[-2]) if len(f) > 1 else float("nan"), False)
         rows[name] = dict(row, finest=ms[-1])
         cell = {r["nr"]: r for r in rs}
         wl = {"slip": "frictionless", "stick": "sticking", "coulomb": f"Coulomb mu {mu}"}[wall]
-        pL, eL, uL = row["Lf"]
-        pD, eD, uD = row["Df"]
+        pL, eL, uL, okL = row["Lf"]
+        pD, eD, uD, okD = row["Df"]
         lines.append(f"| {name} | {v:.0f} | {wl} | "
                      + " | ".join(f"{1e3 * cell[m]['Lf']:.3f}" if m in cell else "-" for m in meshes)
-                     + f" | {pL:.2f} | **{1e3 * eL:.2f} +- {1e3 * uL:.2f}** | "
+                     + f" | {pL:.2f}{'' if okL else ' (not used)'} | **{1e3 * eL:.3f} +- {1e3 * uL:.3f}** | "
                      + " | ".join(f"{1e3 * cell[m]['Df']:.3f}" if m in cell else "-" for m in meshes)
-                     + f" | {pD:.2f} | **{1e3 * eD:.2f} +- {1e3 * uD:.2f}** | {1e3 * rs[-1]['Df_face']:.2f} "
+                     + f" | {pD:.2f}{'' if okD else ' (not used)'} | **{1e3 * eD:.3f} +- {1e3 * uD:.3f}** | {1e3 * rs[-1]['Df_face']:.2f} "
                      f"| {max(abs(r['dE']) for r in rs):.1e} | {max(r['KE_end'] for r in rs):.1e} "
                      f"| {max(r['KE_def'] for r in rs):.1e} |")
     return "\n".join(lines), rows
@@ -540,8 +541,10 @@ def main():
     ap.add_argument("--checks", action="store_true", help="elastic run and dt check only")
     ap.add_argument("--nochecks", action="store_true", help="skip the elastic run and the dt check")
     ap.add_argument("--table", nargs="+", metavar="JSON", help="only print the table of the runs stored in these files")
+    ap.add_argument("--khg", type=float, default=K_HG, help="hourglass viscosity coefficient (sensitivity runs)")
     ap.add_argument("--out", default=os.path.join("output", "fem_taylor"))
     a = ap.parse_args()
+    globals()["K_HG"] = a.khg
     if a.table:
         runs = sum((json.load(open(f))["runs"] for f in a.table), [])
         txt, _ = table(runs, a.rate, a.cfl)
@@ -556,6 +559,11 @@ def main():
     allruns = []
     checks = {}
     tag = "" if a.cases == ",".join(CASES) and a.meshes == "8,16,32" else "_" + a.cases.replace(",", "-") + "_" + a.meshes.replace(",", "-")
+    tag += "" if a.rate == "consistent" else "_" + a.rate
+    tag += "" if a.cfl == 0.5 else f"_cfl{a.cfl}"
+    tag += "" if a.khg == 0.1 else f"_khg{a.khg}"
+    if a.checks:
+        tag = "_checks"
     jpath = os.path.join(a.out, f"fem_taylor{tag}.json")
     if not a.nochecks:
         checks["elastic"] = elastic_check()
@@ -567,6 +575,8 @@ def main():
               f"Df {1e3 * r1['Df']:.3f} -> {1e3 * r2['Df']:.3f} mm")
         allruns += [r1, r2]
     if a.checks:
+        with open(jpath, "w") as fh:
+            json.dump(dict(checks=checks, runs=allruns), fh, indent=1, default=float)
         return
     for name in a.cases.split(","):
         v, wall, mu = CASES[name]
