@@ -18,7 +18,8 @@ PetscErrorCode SpallStrengthCreate(MPI_Comm comm, const char prefix[], SpallStre
   PetscCall(PetscNew(&s));
   s->comm         = comm;
   s->troom        = 293.15;
-  s->rate_plastic = PETSC_TRUE;
+  s->rate_plastic    = PETSC_TRUE;
+  s->rate_consistent = PETSC_TRUE; /* converges in dt (examples/taylor_bar/README.md, "One-factor study") */
   PetscCall(PetscStrncpy(s->prefix, prefix ? prefix : "", sizeof(s->prefix)));
   *str = s;
   PetscFunctionReturn(0);
@@ -36,7 +37,8 @@ PetscErrorCode SpallStrengthSetType(SpallStrength s, SpallStrengthType type)
   if (s->ops.destroy) PetscCall((*s->ops.destroy)(s));
   PetscCall(PetscMemzero(&s->ops, sizeof(s->ops)));
   s->data    = NULL;
-  s->plastic = PETSC_FALSE;
+  s->plastic   = PETSC_FALSE;
+  s->hardening = PETSC_FALSE;
   PetscCall(PetscStrncpy(s->type_name, type, sizeof(s->type_name)));
   PetscCall((*create)(s));
   PetscFunctionReturn(0);
@@ -55,7 +57,7 @@ PetscErrorCode SpallStrengthSetFromOptions(SpallStrength s)
   {
     const char *measures[] = {"plastic", "total", "consistent", "SpallStrainRateMeasure", "", NULL};
     PetscInt    im         = s->rate_consistent ? 2 : (s->rate_plastic ? 0 : 1);
-    PetscCall(PetscOptionsEList("-strain_rate_measure", "Strain rate seen by a rate-dependent yield stress: plastic (equivalent plastic strain rate of the previous step, Johnson & Cook 1983), total (equivalent deviatoric strain rate) or consistent (plastic strain rate of the step itself, solved with the return: converges in dt)", "", measures, 3, measures[im], &im, NULL));
+    PetscCall(PetscOptionsEList("-strain_rate_measure", "Strain rate seen by a rate-dependent yield stress: consistent (default: plastic strain rate of the step itself, solved with the return; converges in dt), plastic (equivalent plastic strain rate of the previous step: does not converge in dt) or total (equivalent deviatoric strain rate)", "", measures, 3, measures[im], &im, NULL));
     s->rate_plastic    = im != 1 ? PETSC_TRUE : PETSC_FALSE;
     s->rate_consistent = im == 2 ? PETSC_TRUE : PETSC_FALSE;
   }

@@ -218,7 +218,7 @@ PetscErrorCode SpallStrengthPostStep(SpallSim sim, PetscReal dt, PetscBool *modi
     PetscCall(SpallStrengthYield(str, e - s, S.epsp + s, edot + s, T + s, Y + s));
     for (PetscInt i = s; i < e; i++) {
       PetscReal *Si = S.S + 6 * i, J = PetscSqrtReal(1.5 * SpallSDotS(Si)), depsp = 0;
-      if (str->rate_consistent && dt > 0) {
+      if (str->rate_consistent && str->hardening && dt > 0) {
         /* Consistent return of the rate-dependent yield: the plastic increment d solves
              J - 3 G d = Y(eps_p + d, d/dt, T)      (Simo & Hughes 1998, sec. 3.3 and 3.7, with the JC rate term)
            so that the flow stress sees the plastic strain rate of THIS step, not the previous one's

@@ -20,6 +20,7 @@ struct _p_SpallStrength {
   PetscBool        plastic;         /* has a yield surface */
   PetscBool        rate_plastic;    /* rate-dependent yield sees the equivalent plastic strain rate (else the total) */
   PetscBool        rate_consistent; /* ... of the step itself, solved with the return (else of the previous step) */
+  PetscBool        hardening;       /* the yield stress depends on eps_p or the rate: the consistent return solves for d (set by the implementation) */
   void            *data;
 };
 

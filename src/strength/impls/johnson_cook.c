@@ -68,6 +68,7 @@ PetscErrorCode SpallStrengthCreate_JohnsonCook(SpallStrength s)
   jc->epsdot0           = 1.0;
   s->data               = jc;
   s->plastic            = PETSC_TRUE;
+  s->hardening          = PETSC_TRUE;
   s->ops.yield          = SpallStrengthYield_JohnsonCook;
   s->ops.setfromoptions = SpallStrengthSetFromOptions_JohnsonCook;
   s->ops.view           = SpallStrengthView_JohnsonCook;
