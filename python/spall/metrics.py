@@ -269,14 +269,23 @@ def elastic_wave(run, c_ref, dv, t1, t2):
 #: Johnson & Cook (1983) Taylor tests as quoted by Zerilli & Armstrong (1987): v -> (Lf, Df) [m]
 TAYLOR_EXPERIMENT = {130: (19.56e-3, 9.91e-3), 146: (18.69e-3, 10.67e-3), 190: (16.21e-3, 13.56e-3)}
 TAYLOR_D0, TAYLOR_L0 = 7.62e-3, 25.4e-3
+# The converged answer of the same material model (Johnson-Cook 1983 constants, Mie-Grueneisen, share/materials/
+# copper.opts) with the consistent rate, from an independent axisymmetric Lagrangian finite-element code
+# (tests/verification/fem_taylor.py; examples/taylor_bar/README.md "Independent finite-element reference"):
+# (v, wall) -> (Lf, Df) in m, wall "mu0.3" = Coulomb friction 0.3 (the scenes' -contact_friction 0.3), "slip" =
+# frictionless. Uncertainties (Richardson): Lf <= 0.06 mm, Df <= 0.15 mm.
+TAYLOR_FEM = {(130, "mu0.3"): (20.767e-3, 9.826e-3), (146, "mu0.3"): (19.958e-3, 10.335e-3), (190, "mu0.3"): (17.649e-3, 12.322e-3),
+              (130, "slip"): (20.687e-3, 11.384e-3), (190, "slip"): (17.366e-3, 14.910e-3)}
 
 
 @register("taylor", error="Lf_err")
-def taylor(run, v, dx=None, body=0, axisymmetric=None):
+def taylor(run, v, dx=None, body=0, axisymmetric=None, reference="experiment", wall="mu0.3"):
     """Final length and impact-face diameter of the copper Taylor bar (examples/taylor_bar/measure.py's
     definitions: Lf = max z - min z + dz, Df = the caliper width of the lowest layer + dx, with
     dz = L0/round(L0/dx)), 3D quarter model (z = axis, symmetry planes x = 0, y = 0) or axisymmetric
-    (x = r, y = z), against the experiment at v = 130, 146 or 190 m/s."""
+    (x = r, y = z), at v = 130, 146 or 190 m/s against the experiment (reference="experiment") or against the
+    converged finite-element answer of the same model (reference="fem", TAYLOR_FEM, for the wall condition
+    ``wall``). Lf_exp_err and Df_exp_err are always against the experiment."""
     s = run.last()
     dim = s["dimension"]
     axisymmetric = (dim == 2) if axisymmetric is None else bool(axisymmetric)
@@ -294,8 +303,15 @@ def taylor(run, v, dx=None, body=0, axisymmetric=None):
         df = float(2 * (x[face, 0].max() + 0.5 * dx))
     else:
         df = float(np.mean([2 * (x[face, a].max() + 0.5 * dx) for a in (0, 1)]))
-    lref, dref = TAYLOR_EXPERIMENT[int(round(float(v)))]
-    return {"t_end": s["time"], "Lf": lf, "Df": df, "Lf_err": abs(lf - lref) / lref, "Df_err": abs(df - dref) / dref}
+    lexp, dexp = TAYLOR_EXPERIMENT[int(round(float(v)))]
+    if reference == "experiment":
+        lref, dref = lexp, dexp
+    elif reference == "fem":
+        lref, dref = TAYLOR_FEM[(int(round(float(v))), wall)]
+    else:
+        raise ValueError(f"taylor metric: reference {reference!r} is neither 'experiment' nor 'fem'")
+    return {"t_end": s["time"], "Lf": lf, "Df": df, "Lf_err": abs(lf - lref) / lref, "Df_err": abs(df - dref) / dref,
+            "Lf_exp_err": abs(lf - lexp) / lexp, "Df_exp_err": abs(df - dexp) / dexp}
 
 
 @register("spall_depth", error="depth_err")

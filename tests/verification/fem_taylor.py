@@ -480,7 +480,8 @@ def elastic_check(nr=16):
 
 
 CASES = {"slip_190": (190, "slip", 0.0), "stick_190": (190, "stick", 0.0), "mu0.3_190": (190, "coulomb", 0.3),
-         "slip_130": (130, "slip", 0.0), "stick_130": (130, "stick", 0.0), "mu0.3_130": (130, "coulomb", 0.3)}
+         "slip_130": (130, "slip", 0.0), "stick_130": (130, "stick", 0.0), "mu0.3_130": (130, "coulomb", 0.3),
+         "mu0.3_146": (146, "coulomb", 0.3), "slip_146": (146, "slip", 0.0)}
 
 
 def case_of(r):
