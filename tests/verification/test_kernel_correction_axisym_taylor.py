@@ -24,11 +24,12 @@ Checks (the uncorrected run, -sph_kernel_correction 0, is run here as the refere
 4. the bar stopped: min_t KE/KE0 < 1 % (as in test_taylor_axisym.py);
 5. rank invariance: 2 ranks against 1, bitwise, at t = 80 us (3500 steps through the contact, the plastic front
    and the axis guard).
-Printed, not asserted: Lf and Df against Johnson & Cook (1983) as quoted by Zerilli & Armstrong (1987), 16.21 and
-13.56 mm.  The corrected momentum lengthens Lf (+6.2 % at N = 12, +3.3 % uncorrected); it does so in the 3D
-Cartesian bar too (examples/taylor_bar/taylor.opts at N = 8: +9.0 % against +3.0 %), so it is the corrected
-momentum's own bias on this scene, not an effect of the guard (the guard widths r < h/2..h and r < h..2h give
-Lf within 0.2 % of each other at N = 16); the 3 % tolerance of the uncorrected test is not met.
+Printed, not asserted: Lf and Df against the converged finite-element answer of the same model (fem_taylor.py,
+17.649 and 12.322 mm; spall.metrics.TAYLOR_FEM) and the experiment (Johnson & Cook 1983 as quoted by Zerilli &
+Armstrong 1987, 16.21 and 13.56 mm).  Against the FE answer the corrected momentum is the more accurate: at
+N = 16 (docs/accuracy.md section 12) Lf -0.65 % against -1.45 % uncorrected (-0.52 % with Wendland C2), Df +1.4 %
+against -2.3 %.  (With the lagged rate of the former default it had looked 1.8-2x worse, because that scheme's Lf
+was itself 5.5 % short of the converged model and happened to lie near the experiment.)
 """
 import os
 import sys
@@ -45,7 +46,7 @@ from spall.io import read_snapshot, list_snapshots, read_diagnostics  # noqa: E4
 
 SCENE = os.path.join(_HERE, "..", "..", "examples", "taylor_bar", "taylor_axi.opts")
 D0, L0, N, T_END = 7.62e-3, 25.4e-3, 12, 8e-5
-LF_EXP, DF_EXP = 16.21e-3, 13.56e-3
+LF_EXP, DF_EXP = 16.21e-3, 13.56e-3  # experiment (printed in the labels; the FE answer is the printed reference)
 E_MELT = 383.0 * (1356.0 - 294.0)  # c_v (T_melt - T_room), J/kg
 ENERGY_RATIO_MAX = 2.0
 KE_STOP = 0.01
@@ -90,8 +91,8 @@ def main():
     tab.lt("corrected: min_t KE(t)/KE(0) (bar stopped)", c["ke"], KE_STOP)
     for lab in ("corrected", "uncorrected"):
         r = res[lab]
-        tab.info(f"{lab}: Lf (mm) vs experiment 16.21", 1e3 * r["lf"], 1e3 * LF_EXP)
-        tab.info(f"{lab}: Df (mm) vs experiment 13.56", 1e3 * r["df"], 1e3 * DF_EXP)
+        tab.info(f"{lab}: Lf (mm) vs the FE answer 17.649 (experiment 16.21)", 1e3 * r["lf"], 17.649)
+        tab.info(f"{lab}: Df (mm) vs the FE answer 12.322 (experiment 13.56)", 1e3 * r["df"], 12.322)
 
     tab.section("5. rank invariance of the corrected run: 2 ranks vs 1 at t_end")
     s2, _ = run("corrected_np2", CORR, np_=2)
