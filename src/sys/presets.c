@@ -1,13 +1,16 @@
 /* Fidelity presets: -sph_fidelity draft|standard|high selects a named set of numerical options kept in
-   share/presets/<regime>_<fidelity>.opts. The regime follows from the materials of the scene's bodies:
+   share/presets/<regime>_<dim>d_<fidelity>.opts, or share/presets/<regime>_<fidelity>.opts where there is no
+   file for the scene's dimension (-dim as the scene or command line gives it, else Spall's default 3); each
+   directory of -presets_path is searched for the first name, then the second, before the next directory.
+   The regime follows from the materials of the scene's bodies:
      fracture  some material has a damage model (-material_<m>_damage_type)
      solid     some material has a strength model (-material_<m>_strength_type), none has damage
      gas       otherwise
-   so the same -sph_fidelity standard may set other numerics in a solid scene than in a gas scene. A preset is
-   applied below the scene and the command line: only keys that are not set yet are inserted (as the material
-   library does), so every option the user gives still wins. It runs before any SPH option is read; the
-   materials are peeked at by loading their library files early (which inserts library keys that are not set,
-   exactly what the later material set-up would insert). */
+   so the same -sph_fidelity standard may set other numerics in a solid scene than in a gas scene, and in a
+   1D gas scene than in a 2D or 3D one. A preset is applied below the scene and the command line: only keys
+   that are not set yet are inserted (as the material library does), so every option the user gives still
+   wins. It runs before any SPH option is read; the materials are peeked at by loading their library files
+   early (which inserts library keys that are not set, exactly what the later material set-up would insert). */
 #include <spall/private/simimpl.h>
 #include <spall/private/utilimpl.h>
 #include <string.h>
@@ -105,8 +108,9 @@ static PetscErrorCode SpallPresetRegime_Private(SpallSim sim, char regime[], siz
   PetscFunctionReturn(0);
 }
 
-/* the first file <dir>/<regime>_<fidelity>.opts found on the ':'-separated path */
-static PetscErrorCode SpallPresetFind_Private(SpallSim sim, const char path[], const char regime[], const char fidelity[], char file[], size_t flen, char **pairs)
+/* the first file <dir>/<regime>_<dim>d_<fidelity>.opts or <dir>/<regime>_<fidelity>.opts found on the
+   ':'-separated path, both names tried in each directory before the next one */
+static PetscErrorCode SpallPresetFind_Private(SpallSim sim, const char path[], const char regime[], PetscInt dim, const char fidelity[], char file[], size_t flen, char **pairs)
 {
   char      p[4 * PETSC_MAX_PATH_LEN], *s, *e;
   PetscBool found = PETSC_FALSE;
@@ -118,8 +122,12 @@ static PetscErrorCode SpallPresetFind_Private(SpallSim sim, const char path[], c
   while (s && *s && !found) {
     e = strchr(s, ':');
     if (e) *e = 0;
-    PetscCall(PetscSNPrintf(file, flen, "%s/%s_%s.opts", s, regime, fidelity));
+    PetscCall(PetscSNPrintf(file, flen, "%s/%s_%" PetscInt_FMT "d_%s.opts", s, regime, dim, fidelity));
     PetscCall(SpallPresetRead_Private(sim->comm, file, pairs, &found));
+    if (!found) {
+      PetscCall(PetscSNPrintf(file, flen, "%s/%s_%s.opts", s, regime, fidelity));
+      PetscCall(SpallPresetRead_Private(sim->comm, file, pairs, &found));
+    }
     s = e ? e + 1 : NULL;
   }
   if (!found) file[0] = 0;
@@ -145,8 +153,9 @@ PetscErrorCode SpallPresetsApply(SpallSim sim)
   SpallPreset *pr  = &sim->preset;
   PetscEnum    fid = (PetscEnum)0;
   PetscBool    help, known = PETSC_FALSE;
+  PetscInt     dim = sim->dim;
   char         path[4 * PETSC_MAX_PATH_LEN], helptext[8192], regime[16];
-  char        *pairs[4] = {NULL, NULL, NULL, NULL};
+  char        *pairs[4] = {NULL, NULL, NULL, NULL}, files[4][PETSC_MAX_PATH_LEN];
 
   PetscFunctionBegin;
   PetscCall(PetscMemzero(pr, sizeof(*pr)));
@@ -156,24 +165,25 @@ PetscErrorCode SpallPresetsApply(SpallSim sim)
   PetscCall(PetscOptionsGetEnum(NULL, NULL, "-sph_fidelity", SpallFidelities, &fid, NULL));
   if (!fid && !help) { /* no preset: only register the options, so they show as used and in -help */
     PetscOptionsBegin(sim->comm, NULL, "Fidelity presets", "SpallSim");
-    PetscCall(PetscOptionsEnum("-sph_fidelity", "Numerics preset (share/presets/<regime>_<fidelity>.opts), below the scene and command line", "", SpallFidelities, fid, &fid, NULL));
+    PetscCall(PetscOptionsEnum("-sph_fidelity", "Numerics preset (share/presets/<regime>_<dim>d_<fidelity>.opts, else <regime>_<fidelity>.opts), below the scene and command line", "", SpallFidelities, fid, &fid, NULL));
     PetscCall(PetscOptionsString("-presets_path", "':'-separated directories of the preset files", "", path, path, sizeof(path), NULL));
     PetscOptionsEnd();
     PetscFunctionReturn(0);
   }
   PetscCall(SpallPresetRegime_Private(sim, regime, sizeof(regime), &known));
   PetscCall(PetscStrncpy(pr->regime, regime, sizeof(pr->regime)));
+  PetscCall(PetscOptionsGetInt(NULL, NULL, "-dim", &dim, NULL)); /* read again (and checked) by the scene set-up */
   /* the three presets of this regime (for -help), or only the chosen one */
   for (PetscInt f = 1; f <= 3; f++) {
-    char file[PETSC_MAX_PATH_LEN];
+    char *file = files[f];
     if (!help && f != (PetscInt)fid) continue;
-    PetscCall(SpallPresetFind_Private(sim, path, regime, SpallFidelities[f], file, sizeof(file), &pairs[f]));
+    PetscCall(SpallPresetFind_Private(sim, path, regime, dim, SpallFidelities[f], file, sizeof(files[f]), &pairs[f]));
     if (f == (PetscInt)fid) {
-      PetscCheck(pairs[f], sim->comm, PETSC_ERR_FILE_OPEN, "-sph_fidelity %s: no preset file %s_%s.opts for the %s regime of this scene on -presets_path %s", SpallFidelities[f], regime, SpallFidelities[f], regime, path);
+      PetscCheck(pairs[f], sim->comm, PETSC_ERR_FILE_OPEN, "-sph_fidelity %s: no preset file %s_%s.opts (nor %s_%" PetscInt_FMT "d_%s.opts) for the %s regime of this %" PetscInt_FMT "D scene on -presets_path %s", SpallFidelities[f], regime, SpallFidelities[f], regime, dim, SpallFidelities[f], regime, dim, path);
       PetscCall(PetscStrncpy(pr->file, file, sizeof(pr->file)));
     }
   }
-  PetscCall(PetscSNPrintf(helptext, sizeof(helptext), "Numerics preset for the %s regime of this scene%s, applied below the scene and the command line (their options win):", regime, known ? " (from its materials)" : " (no -bodies: gas assumed)"));
+  PetscCall(PetscSNPrintf(helptext, sizeof(helptext), "Numerics preset for the %s regime of this %" PetscInt_FMT "D scene%s, applied below the scene and the command line (their options win):", regime, dim, known ? " (from its materials)" : " (no -bodies: gas assumed)"));
   for (PetscInt f = 1; f <= 3; f++) {
     char line[2048];
     if (!pairs[f]) continue;
@@ -182,11 +192,17 @@ PetscErrorCode SpallPresetsApply(SpallSim sim)
     PetscCall(PetscStrlcat(helptext, SpallFidelities[f], sizeof(helptext)));
     PetscCall(PetscStrlcat(helptext, " = ", sizeof(helptext)));
     PetscCall(PetscStrlcat(helptext, line, sizeof(helptext)));
+    {
+      const char *base = strrchr(files[f], '/');
+      PetscCall(PetscStrlcat(helptext, " (", sizeof(helptext)));
+      PetscCall(PetscStrlcat(helptext, base ? base + 1 : files[f], sizeof(helptext)));
+      PetscCall(PetscStrlcat(helptext, ")", sizeof(helptext)));
+    }
     if (f < 3 && pairs[f + 1]) PetscCall(PetscStrlcat(helptext, ";", sizeof(helptext)));
   }
   PetscOptionsBegin(sim->comm, NULL, "Fidelity presets", "SpallSim");
   PetscCall(PetscOptionsEnum("-sph_fidelity", helptext, "", SpallFidelities, fid, &fid, NULL));
-  PetscCall(PetscOptionsString("-presets_path", "':'-separated directories of the preset files <regime>_<fidelity>.opts", "", path, path, sizeof(path), NULL));
+  PetscCall(PetscOptionsString("-presets_path", "':'-separated directories of the preset files <regime>_<dim>d_<fidelity>.opts and <regime>_<fidelity>.opts", "", path, path, sizeof(path), NULL));
   PetscOptionsEnd();
   pr->fidelity = (PetscInt)fid;
   if (fid) { /* insert the keys that are not set yet */

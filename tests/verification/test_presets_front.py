@@ -1,6 +1,6 @@
 #!/usr/bin/python3
-"""The gas fidelity presets (share/presets/gas_{draft,standard,high}.opts) on the measured error-cost fronts
-of the three 1D shock tubes (issue 9 section 3; docs/accuracy.md).
+"""The 1D gas fidelity presets (share/presets/gas_1d_{draft,standard,high}.opts, which a -dim 1 gas scene
+takes) on the measured error-cost fronts of the three 1D shock tubes (issue 9 section 3; docs/accuracy.md).
 
 Cases (the setups of the committed study files benchmarks/accuracy/<case>.json, read here; the error is L1
 of the density against the exact Riemann solution, Toro 1999 ch. 4, with the quadrature of test_sod.py):
