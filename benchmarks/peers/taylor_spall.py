@@ -8,6 +8,8 @@ wall at z = 0 with -contact_friction 0, i.e. mirror images and the default wall 
 README's numerics otherwise), runs it on one rank under `nice -n 10` and prints one JSON line: particles,
 steps, wall seconds, Lf and Df of the last snapshot (examples/taylor_bar/measure.py).
 --full: the whole bar (no symmetry planes, open lateral faces), 4x the particles, for the cost of the symmetry.
+--lagged: -material_copper_strain_rate_measure plastic (the Johnson-Cook rate of the previous step, the default
+before the consistent rate; examples/taylor_bar/README.md "One-factor study"), for the record.
 """
 import argparse
 import json
@@ -23,8 +25,12 @@ import make_scene  # noqa: E402
 import measure  # noqa: E402
 
 
-def scene_text(N, v, outdir, t_end, full):
-    text = make_scene.scene(N, v, t_end=t_end, out_interval=t_end / 4, mu=0.0, outdir=outdir)
+LAGGED = "-material_copper_strain_rate_measure plastic"
+
+
+def scene_text(N, v, outdir, t_end, full, lagged=False):
+    text = make_scene.scene(N, v, t_end=t_end, out_interval=t_end / 4, mu=0.0, outdir=outdir,
+                            extra=LAGGED if lagged else "")
     if full:
         out = []
         for ln in text.splitlines():
@@ -46,12 +52,13 @@ def shape_full(snap, N):
     return float(z.max() - z.min() + dz), float(np.mean([x[face, a].max() - x[face, a].min() + dx for a in (0, 1)]))
 
 
-def run(N, v=190.0, outdir=None, t_end=8e-5, exe=None, full=False, nice=True):
-    outdir = os.path.abspath(outdir or f"output/peers/spall/N{N}{'_full' if full else ''}")
+def run(N, v=190.0, outdir=None, t_end=8e-5, exe=None, full=False, nice=True, lagged=False):
+    code = "spall" + ("_full" if full else "") + ("_lagged" if lagged else "")
+    outdir = os.path.abspath(outdir or f"output/peers/spall/N{N}{code[5:]}")
     os.makedirs(outdir, exist_ok=True)
     opts = os.path.join(outdir, "scene.opts")
     with open(opts, "w") as fh:
-        fh.write(scene_text(N, v, outdir, t_end, full))
+        fh.write(scene_text(N, v, outdir, t_end, full, lagged))
     exe = exe or os.path.join(ROOT, "build", "bin", "spall")
     cmd = (["nice", "-n", "10"] if nice else []) + [exe, "-options_file", opts]
     t0 = time.perf_counter()
@@ -63,7 +70,7 @@ def run(N, v=190.0, outdir=None, t_end=8e-5, exe=None, full=False, nice=True):
     cpu = (r1.children_user - r0.children_user) + (r1.children_system - r0.children_system)
     a = measure.analyse(outdir, N)
     lf, df = shape_full(a["last"], N) if full else (a["Lf"], a["Df"])
-    return dict(code="spall_full" if full else "spall", N=N, particles=a["n"], steps=a["steps"], wall=wall, cpu=cpu,
+    return dict(code=code, N=N, particles=a["n"], steps=a["steps"], wall=wall, cpu=cpu,
                 t_end=float(a["t_end"]), Lf=lf, Df=df, ke_final=a["ke_final"], t_stop=a["t_stop"])
 
 
@@ -75,8 +82,9 @@ def main(argv):
     ap.add_argument("--exe")
     ap.add_argument("--t-end", type=float, default=8e-5)
     ap.add_argument("--full", action="store_true")
+    ap.add_argument("--lagged", action="store_true", help="-material_copper_strain_rate_measure plastic")
     a = ap.parse_args(argv)
-    print(json.dumps(run(a.N, a.v, a.outdir, a.t_end, a.exe, a.full)))
+    print(json.dumps(run(a.N, a.v, a.outdir, a.t_end, a.exe, a.full, lagged=a.lagged)))
 
 
 if __name__ == "__main__":
