@@ -13,7 +13,7 @@ core each, `nice -n 10`, one run at a time), appends one JSON record per run to 
 experiment and against each code's own finest run, core-seconds) and the core-seconds each code needs to reach a
 given Lf error, interpolated log-log on the measured error-cost curves, and writes the PNG (error vs core-seconds,
 both codes, one panel per reference). `--reference fem|experiment|own` (default fem) is the yardstick of the time
-to solution at equal error (`--targets`, default 5, 4, 2, 1 %); the other two are printed after it.
+to solution at equal error (`--targets`, default 5, 4, 3, 2, 1 %); the other two are printed after it.
 
 The yardstick: both codes discretise the same model (Mie-Grueneisen, Johnson-Cook 1983 constants), so "equal
 accuracy" is equal distance from that model's converged answer, not from the experiment (which the model misses
@@ -114,7 +114,7 @@ REF_TITLE = {"fem": f"the FE answer of the model ({1e3 * LF_FEM:.3f} mm)",
              "experiment": f"the experiment ({1e3 * LF_EXP:.2f} mm)",
              "own": "its own finest run (excluding the finest run)"}
 REF_KEY = {"fem": "fl", "experiment": "el", "own": "ol"}
-TARGETS = {"fem": [0.05, 0.04, 0.02, 0.01], "experiment": [0.06, 0.04, 0.03], "own": [0.02, 0.01, 0.005]}
+TARGETS = {"fem": [0.05, 0.04, 0.03, 0.02, 0.01], "experiment": [0.06, 0.04, 0.03], "own": [0.02, 0.01, 0.005]}
 
 
 def time_to_error(codes, curves, key, targets, sym):
@@ -270,7 +270,7 @@ def main(argv):
                         "FE answer of the same model (default; spall.metrics.TAYLOR_FEM[(190, 'slip')]), the "
                         "experiment, or each code's own finest run; the other two are printed after it")
     p.add_argument("--targets", type=lambda s: [float(x) for x in s.split(",")],
-                   help="Lf error targets for --reference (default fem 0.05,0.04,0.02,0.01; experiment "
+                   help="Lf error targets for --reference (default fem 0.05,0.04,0.03,0.02,0.01; experiment "
                         "0.06,0.04,0.03; own 0.02,0.01,0.005)")
     a = ap.parse_args(argv)
     do_run(a) if a.cmd == "run" else do_report(a)
