@@ -194,7 +194,8 @@ def do_report(a):
                                                                         else " (assumed: 4x the particles)"))
     for c, (lf, ns) in linf.items():
         print(f"{NAME[c]}: extrapolated Lf (Lf = Linf + a/N over N = {', '.join(map(str, ns))}) = {1e3 * lf:.3f} mm "
-              f"({100 * (lf / LF_FEM - 1):+.2f} % vs the FE answer, {100 * (lf / LF_EXP - 1):+.2f} % vs the experiment)")
+              f"({100 * (lf / LF_FEM - 1):+.2f} % vs the FE answer, "
+              f"{100 * (lf / LF_EXP - 1):+.2f} % vs the experiment)")
     order = [a.reference] + [r for r in ("fem", "experiment", "own") if r != a.reference]
     for ref in order:
         targets = a.targets if (ref == a.reference and a.targets) else TARGETS[ref]
@@ -233,7 +234,8 @@ def plot(a, codes, curves, sym, order):
                 x.loglog([0.5 * q for q in cs], es, color=col, ls="--", lw=0.8,
                          label="LAMMPS cost / 2 (upper bar only: a free wall)")
             if c == "spall":
-                x.loglog([sym * q for q in cs], es, color=col, ls="--", lw=0.8, label=f"Spall cost x {sym:.2f} (whole bar)")
+                x.loglog([sym * q for q in cs], es, color=col, ls="--", lw=0.8,
+                         label=f"Spall cost x {sym:.2f} (whole bar)")
         if ref == "fem":
             x.axhline(0.059e-3 / LF_FEM, color="k", lw=0.6, ls=":", label="FE uncertainty (0.059 mm)")
         x.set_title(title[ref], fontsize=9)
