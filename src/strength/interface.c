@@ -16,8 +16,8 @@ PetscErrorCode SpallStrengthCreate(MPI_Comm comm, const char prefix[], SpallStre
 
   PetscFunctionBegin;
   PetscCall(PetscNew(&s));
-  s->comm         = comm;
-  s->troom        = 293.15;
+  s->comm            = comm;
+  s->troom           = 293.15;
   s->rate_plastic    = PETSC_TRUE;
   s->rate_consistent = PETSC_TRUE; /* converges in dt (examples/taylor_bar/README.md, "One-factor study") */
   PetscCall(PetscStrncpy(s->prefix, prefix ? prefix : "", sizeof(s->prefix)));
@@ -36,7 +36,7 @@ PetscErrorCode SpallStrengthSetType(SpallStrength s, SpallStrengthType type)
   PetscCheck(create, s->comm, PETSC_ERR_ARG_UNKNOWN_TYPE, "Unknown strength model -%sstrength_type %s (known: none, %s)", s->prefix, type, list);
   if (s->ops.destroy) PetscCall((*s->ops.destroy)(s));
   PetscCall(PetscMemzero(&s->ops, sizeof(s->ops)));
-  s->data    = NULL;
+  s->data      = NULL;
   s->plastic   = PETSC_FALSE;
   s->hardening = PETSC_FALSE;
   PetscCall(PetscStrncpy(s->type_name, type, sizeof(s->type_name)));
