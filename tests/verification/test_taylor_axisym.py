@@ -28,9 +28,9 @@ over the material layer of the same height).
 Checks:
 * t = 0: Lf and Df equal L0 and D0 (1e-9);
 * the bar stopped: min_t KE/KE0 < 1 %;
-* Lf within 1.5 % of the FE answer: measured -0.4, -0.9 % at 130, 190 m/s (2026-12-22); the FE's uncertainty is
+* Lf within 1.5 % of the FE answer: measured -0.44, -0.76, -0.89 % at 130, 146, 190 m/s (2026-12-22); the FE's uncertainty is
   <= 0.1 %, Spall's own change from N = 16 to 64 is <= 0.6 %; the lagged rate (-5.5 %) fails it;
-* Df within 5 % of the FE answer: measured +2.6, +2.2 %; Df moves by ~4 % from N = 32 to 64 in Spall and by 0.4 %
+* Df within 5 % of the FE answer: measured +2.6, +3.6, +2.2 %; Df moves by ~4 % from N = 32 to 64 in Spall and by 0.4 %
   between the two finest FE meshes, and the two codes' face layers are equivalent, not identical;
 * mass bitwise constant; total energy max_t |E - E0|/E0 <= 2.5e-3.  Here the energy error is dominated by the
   pairs with the images across the axis, which are not exactly conservative (test_axisymmetric.py D: a
