@@ -146,94 +146,58 @@ PetscErrorCode SpallNeighboursOrderKeys(SpallSim sim, PetscInt n, const PetscRea
   PetscFunctionReturn(0);
 }
 
-/* sort a[0..n) ascending (unsigned), carrying b along: insertion sort (the rows come out of the search nearly
-   ordered), falling back to a heap sort when the row is far from ordered */
-static void SpallSortPairs_Private(PetscInt n, unsigned long long a[], PetscInt b[])
-{
-  PetscInt64 moves = 0;
-  for (PetscInt i = 1; i < n; i++) {
-    const unsigned long long ka = a[i];
-    const PetscInt           kb = b[i];
-    PetscInt                 j  = i - 1;
-    while (j >= 0 && a[j] > ka) {
-      a[j + 1] = a[j];
-      b[j + 1] = b[j];
-      j--;
-    }
-    a[j + 1] = ka;
-    b[j + 1] = kb;
-    moves += i - 1 - j;
-    if (moves > 16 * (PetscInt64)n + 64) break;
+/* Sorts of nearly ordered short arrays: insertion sort (the rows and lists come out of the search nearly ordered),
+   falling back to a heap sort when the array is far from ordered (more than 16 n + 64 moves). NAME(n, a, b) sorts
+   a[0..n) ascending; with CARRY it moves b[] along with a[] (b may be NULL without). The keys are distinct in every
+   use, so the order is that of any correct sort. */
+#define SPALL_DEFINE_NEARLY_SORTED(NAME, KEY, CARRY)                     \
+  static void NAME(PetscInt n, KEY a[], PetscInt b[])                    \
+  {                                                                      \
+    PetscInt64 moves = 0;                                                \
+    for (PetscInt i = 1; i < n; i++) {                                   \
+      const KEY      ka = a[i];                                          \
+      const PetscInt kb = CARRY ? b[i] : 0;                              \
+      PetscInt       j  = i - 1;                                         \
+      while (j >= 0 && a[j] > ka) {                                      \
+        a[j + 1] = a[j];                                                 \
+        if (CARRY) b[j + 1] = b[j];                                      \
+        j--;                                                             \
+      }                                                                  \
+      a[j + 1] = ka;                                                     \
+      if (CARRY) b[j + 1] = kb;                                          \
+      moves += i - 1 - j;                                                \
+      if (moves > 16 * (PetscInt64)n + 64) break;                        \
+    }                                                                    \
+    if (moves <= 16 * (PetscInt64)n + 64) return;                        \
+    for (PetscInt start = n / 2 - 1, end = n;;) { /* heap sort */        \
+      PetscInt root;                                                     \
+      if (start >= 0) root = start--;                                    \
+      else {                                                             \
+        if (--end <= 0) break;                                           \
+        SPALL_NEARLY_SORTED_SWAP(KEY, CARRY, 0, end);                    \
+        root = 0;                                                        \
+      }                                                                  \
+      for (PetscInt child; (child = 2 * root + 1) < end; root = child) { \
+        if (child + 1 < end && a[child + 1] > a[child]) child++;         \
+        if (a[root] >= a[child]) break;                                  \
+        SPALL_NEARLY_SORTED_SWAP(KEY, CARRY, root, child);               \
+      }                                                                  \
+    }                                                                    \
   }
-  if (moves <= 16 * (PetscInt64)n + 64) return;
-  for (PetscInt start = n / 2 - 1, end = n;;) { /* heap sort */
-    PetscInt root;
-    if (start >= 0) root = start--;
-    else {
-      unsigned long long t;
-      PetscInt           u;
-      if (--end <= 0) break;
-      t      = a[0];
-      a[0]   = a[end];
-      a[end] = t;
-      u      = b[0];
-      b[0]   = b[end];
-      b[end] = u;
-      root   = 0;
-    }
-    for (PetscInt child; (child = 2 * root + 1) < end; root = child) {
-      unsigned long long t;
-      PetscInt           u;
-      if (child + 1 < end && a[child + 1] > a[child]) child++;
-      if (a[root] >= a[child]) break;
-      t        = a[root];
-      a[root]  = a[child];
-      a[child] = t;
-      u        = b[root];
-      b[root]  = b[child];
-      b[child] = u;
-    }
-  }
-}
+#define SPALL_NEARLY_SORTED_SWAP(KEY, CARRY, p, q) \
+  do {                                             \
+    const KEY t = a[p];                            \
+    a[p]        = a[q];                            \
+    a[q]        = t;                               \
+    if (CARRY) {                                   \
+      const PetscInt u = b[p];                     \
+      b[p]             = b[q];                     \
+      b[q]             = u;                        \
+    }                                              \
+  } while (0)
 
-/* sort a[0..n) ascending: insertion sort (a list comes out of the scan nearly ordered), falling back to a heap
-   sort when it is far from ordered */
-static void SpallSortInt_Private(PetscInt n, PetscInt a[])
-{
-  PetscInt64 moves = 0;
-  for (PetscInt i = 1; i < n; i++) {
-    const PetscInt ka = a[i];
-    PetscInt       j  = i - 1;
-    while (j >= 0 && a[j] > ka) {
-      a[j + 1] = a[j];
-      j--;
-    }
-    a[j + 1] = ka;
-    moves += i - 1 - j;
-    if (moves > 16 * (PetscInt64)n + 64) break;
-  }
-  if (moves <= 16 * (PetscInt64)n + 64) return;
-  for (PetscInt start = n / 2 - 1, end = n;;) { /* heap sort */
-    PetscInt root;
-    if (start >= 0) root = start--;
-    else {
-      PetscInt t;
-      if (--end <= 0) break;
-      t      = a[0];
-      a[0]   = a[end];
-      a[end] = t;
-      root   = 0;
-    }
-    for (PetscInt child; (child = 2 * root + 1) < end; root = child) {
-      PetscInt t;
-      if (child + 1 < end && a[child + 1] > a[child]) child++;
-      if (a[root] >= a[child]) break;
-      t        = a[root];
-      a[root]  = a[child];
-      a[child] = t;
-    }
-  }
-}
+SPALL_DEFINE_NEARLY_SORTED(SpallSortPairs_Private, unsigned long long, 1) /* keys with their slots */
+SPALL_DEFINE_NEARLY_SORTED(SpallSortInt_Private, PetscInt, 0)             /* a list of ranks */
 
 /* rank[i] = the position of key[i] in ascending order of the (distinct) keys of [0, n), byrank its inverse: LSD radix
    sort by 11-bit digits over the bits that the largest key uses */
@@ -602,7 +566,7 @@ PetscErrorCode SpallNeighboursBuild(SpallSim sim)
         nb->cap = (PetscInt)PetscMin(1.25 * nb->cap + len + 1024, (PetscReal)PETSC_MAX_INT);
         PetscCall(PetscRealloc(sizeof(PetscInt) * nb->cap, &nb->list));
       }
-      SpallSortInt_Private(len, row);
+      SpallSortInt_Private(len, row, NULL);
       for (PetscInt p = 0; p < len; p++) nb->list[nnz + p] = byrank[row[p]];
       nnz += len;
       maxrow                 = PetscMax(maxrow, len);
