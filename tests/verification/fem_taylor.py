@@ -88,7 +88,8 @@ Usage
   /usr/bin/python3 tests/verification/fem_taylor.py --table output/fem_taylor/*.json   # one table of all runs
   Writes output/fem_taylor/fem_taylor[_<cases>_<meshes>].{md,json}.
 Run time (wall clock on one core of a shared, loaded 2-core machine): 8x27 zones 3-14 s, 16x53 11-50 s, 32x107
-65-257 s per case (the 190 m/s cases need 22000-31000 steps there); the default table (6 cases x 3 meshes) 1111 s;
+65-257 s per case (the 190 m/s cases need 22000-31000 steps there); the default table (8 cases x 3 meshes):
+the first 6 cases 1111 s, mu0.3_146 77 s (slip_146 not run yet);
 --checks ~80 s; 64x213 (--meshes 64) about 8x the 32x107 time.  examples/taylor_bar/README.md has the results
 ("Independent finite-element reference").
 """

@@ -32,8 +32,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
-from spall.run import run_spall, fresh_dir  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
+from spall.run import run_spall  # noqa: E402
 from spall.io import read_snapshot, list_snapshots, read_flaws, read_group  # noqa: E402
 
 RANKS = (1, 2, 3)
@@ -99,10 +99,7 @@ def tables(path):
 
 def main():
     tab = Table("verify_damage_ranks: fracture of a pulled rod bitwise identical on 1, 2, 3 ranks")
-    work = fresh_dir("damage_ranks_scene", create=True)
-    scene = os.path.join(work, "rod.opts")
-    with open(scene, "w") as fh:
-        fh.write(SCENE)
+    scene = write_scene("damage_ranks_scene", SCENE, "rod.opts")
     dirs = {}
     for n in RANKS:
         _, _, _, dirs[n] = run_spall(scene, n, [], tag=f"damage_ranks_{n}", timeout=300)

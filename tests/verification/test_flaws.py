@@ -48,8 +48,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
-from spall.run import run_spall, fresh_dir  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
+from spall.run import run_spall  # noqa: E402
 from spall.io import read_snapshot, list_snapshots, read_flaws  # noqa: E402
 
 WK, WM = 5e34, 8.5
@@ -119,10 +119,7 @@ def load(path):
 
 def main():
     tab = Table("verify_flaws: Weibull flaw table of the t = 0 snapshot, 1/2/3 ranks")
-    work = fresh_dir("flaws_scene", create=True)
-    scene = os.path.join(work, "flaws.opts")
-    with open(scene, "w") as fh:
-        fh.write(SCENE)
+    scene = write_scene("flaws_scene", SCENE, "flaws.opts")
     runs = {}
     for n in RANKS:
         _, _, _, outdir = run_spall(scene, n, [], tag=f"flaws_{n}", timeout=300)

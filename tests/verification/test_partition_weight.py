@@ -34,8 +34,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
-from spall.run import run_spall, fresh_dir  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
+from spall.run import run_spall  # noqa: E402
 from spall.io import list_snapshots  # noqa: E402
 
 NSTEPS = 40
@@ -103,10 +103,7 @@ def bitwise(a, b):
 
 def main():
     tab = Table("verify_partition_weight: the partition balances the pairs; results bitwise independent of it")
-    work = fresh_dir("partition_weight_scene", create=True)
-    scene = os.path.join(work, "pw.opts")
-    with open(scene, "w") as fh:
-        fh.write(SCENE)
+    scene = write_scene("partition_weight_scene", SCENE, "pw.opts")
     B, S, npb = lattice_pairs(20, 15), lattice_pairs(300, 1), 300
     runs = {}
     for label, np_, weight in (("1 rank", 1, "pairs"), ("2 ranks particles", 2, "particles"),

@@ -40,7 +40,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), ".."
 import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
 from spall.run import run_spall, fresh_dir, parse_done_line  # noqa: E402
 from spall.io import read_snapshot, list_snapshots  # noqa: E402
 
@@ -81,13 +81,6 @@ GAS = """-dim 1
 -output_prefix gas
 -progress_interval 0
 """
-
-
-def write_scene(tag, text):
-    path = os.path.join(fresh_dir(tag, create=True), "scene.opts")
-    with open(path, "w") as fh:
-        fh.write(text)
-    return path
 
 
 def gas_scene():

@@ -55,8 +55,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
-from spall.run import run_spall, fresh_dir  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
+from spall.run import run_spall  # noqa: E402
 from spall.io import read_snapshot, list_snapshots  # noqa: E402
 
 RHO0, C0, G = 2700.0, 3144.0, 22.7e9
@@ -110,10 +110,7 @@ def sxx(s):
 
 def main():
     tab = Table("verify_spall: symmetric plate impact, spall at depth d (1D)")
-    work = fresh_dir("spall_scene", create=True)
-    scene = os.path.join(work, "spall.opts")
-    with open(scene, "w") as fh:
-        fh.write(SCENE)
+    scene = write_scene("spall_scene", SCENE, "spall.opts")
     _, _, _, outdir = run_spall(scene, 1, [], tag="spall", timeout=600)
     paths = list_snapshots(outdir, "spall")
     s0 = read_snapshot(paths[0])

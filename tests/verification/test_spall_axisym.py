@@ -31,8 +31,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 import numpy as np  # noqa: E402
 
-from vcommon import Table  # noqa: E402
-from spall.run import run_spall, fresh_dir  # noqa: E402
+from vcommon import Table, write_scene  # noqa: E402
+from spall.run import run_spall  # noqa: E402
 from spall.io import read_snapshot, list_snapshots  # noqa: E402
 
 RHO0, C0, G = 2700.0, 3144.0, 22.7e9
@@ -83,10 +83,7 @@ def by_id(s):
 
 def main():
     tab = Table("verify_spall_axisym: spall plate in axisymmetric geometry")
-    work = fresh_dir("spall_axi_scene", create=True)
-    scene = os.path.join(work, "spall_axi.opts")
-    with open(scene, "w") as fh:
-        fh.write(SCENE)
+    scene = write_scene("spall_axi_scene", SCENE, "spall_axi.opts")
     outs = {}
     for np_ in (1, 2, 3):
         _, _, _, outs[np_] = run_spall(scene, np_, [], tag=f"spall_axi_np{np_}", timeout=600)

@@ -111,3 +111,12 @@ class Table:
             sys.exit(1)
         print(f"#### {self.title}: all {self.n} checks passed ({wall:.1f} s)")
         sys.exit(0)
+
+
+def write_scene(tag, text, name="scene.opts"):
+    """write an options file into the fresh scratch directory ``tag`` (spall.run.fresh_dir) and return its path"""
+    from spall.run import fresh_dir
+    path = os.path.join(fresh_dir(tag, create=True), name)
+    with open(path, "w") as fh:
+        fh.write(text)
+    return path
